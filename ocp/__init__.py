@@ -1,0 +1,61 @@
+"""Aircraft flight dynamics and optimal control on CasADi.
+
+One symbolic model ``f(x, u, p)`` per aircraft; from it trim, linearization, optimal maneuvers,
+simulation and generated C code.
+"""
+
+from .errors import (
+    CodegenError,
+    InputError,
+    ModelError,
+    OcpError,
+    ScenarioError,
+    SolveError,
+    TrimError,
+    UnknownNameError,
+)
+from .model import Model
+from .variables import Schema, Variable
+
+
+def load_model(name: str, **options) -> Model:
+    """The model registered as ``name`` (see ``ocp models``); keyword arguments override parameter
+    defaults (SI units) or set options such as ``layout="quaternion"``."""
+    from models import load_model as _load
+
+    return _load(name, **options)
+
+
+def available_models() -> list[dict]:
+    """Name, one-line description and source of every registered model."""
+    from models import model_class, model_names
+
+    out = []
+    for name in model_names():
+        cls = model_class(name)
+        out.append({"name": name, "description": cls.description, "source": cls.source})
+    return out
+
+
+def simulate(*args, **kwargs):
+    from .simulate import simulate as _simulate
+
+    return _simulate(*args, **kwargs)
+
+
+__all__ = [
+    "CodegenError",
+    "InputError",
+    "Model",
+    "ModelError",
+    "OcpError",
+    "ScenarioError",
+    "Schema",
+    "SolveError",
+    "TrimError",
+    "UnknownNameError",
+    "Variable",
+    "available_models",
+    "load_model",
+    "simulate",
+]
