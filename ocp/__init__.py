@@ -15,6 +15,7 @@ from .errors import (
     UnknownNameError,
 )
 from .model import Model
+from .simulate import SimulationResult, simulate
 from .variables import Schema, Variable
 
 
@@ -37,12 +38,6 @@ def available_models() -> list[dict]:
     return out
 
 
-def simulate(*args, **kwargs):
-    from .simulate import simulate as _simulate
-
-    return _simulate(*args, **kwargs)
-
-
 __all__ = [
     "CodegenError",
     "InputError",
@@ -51,6 +46,7 @@ __all__ = [
     "OcpError",
     "ScenarioError",
     "Schema",
+    "SimulationResult",
     "SolveError",
     "TrimError",
     "UnknownNameError",

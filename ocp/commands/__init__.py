@@ -1,0 +1,1 @@
+"""Subcommands of the ``ocp`` CLI, and the argument helpers they share."""
