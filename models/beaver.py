@@ -52,7 +52,7 @@ class Beaver(RigidBodyAircraft):
     def __init__(self, layout: str = "wind", **parameter_overrides: float):
         self.data = load_data()
         lo, hi = self.data["validity"]["airspeed_m_s"]
-        self.envelope = {"V": (lo, hi), "airspeed": (lo, hi)}
+        self.envelope = {"V": (lo, hi)}
         super().__init__(layout, **parameter_overrides)
 
     def control_variables(self):

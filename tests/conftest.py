@@ -1,0 +1,67 @@
+"""Shared fixtures: a force-free rigid body for physics invariants."""
+
+from __future__ import annotations
+
+import casadi as ca
+import pytest
+
+from ocp.aircraft import FlightState, MassProperties, RigidBodyAircraft
+from ocp.model import positive
+from ocp.rigid_body import inertia_tensor
+from ocp.variables import Variable
+
+
+class FreeBody(RigidBodyAircraft):
+    """A rigid body with no aerodynamic force or moment: gravity only, with an optional rotor h.
+
+    Parameter ``gravity`` (m/s^2) may be set to 0 for a torque- and force-free body.
+    """
+
+    name = "free_body"
+    description = "force-free rigid body (tests)"
+
+    def control_variables(self):
+        return [Variable("dummy", "-", "unused control")]
+
+    def parameter_variables(self):
+        return [
+            positive("mass", "kg", "mass", 1000.0),
+            positive("Ixx", "kg m^2", "", 1000.0),
+            positive("Iyy", "kg m^2", "", 2000.0),
+            positive("Izz", "kg m^2", "", 2500.0),
+            Variable("Ixy", "kg m^2", "", default=0.0),
+            Variable("Ixz", "kg m^2", "", default=0.0),
+            Variable("Iyz", "kg m^2", "", default=0.0),
+            Variable("hx", "kg m^2/s", "rotor angular momentum, body x", default=0.0),
+            Variable("hy", "kg m^2/s", "rotor angular momentum, body y", default=0.0),
+            Variable("hz", "kg m^2/s", "rotor angular momentum, body z", default=0.0),
+            Variable("gravity", "m/s^2", "gravitational acceleration", default=9.80665, lower=0.0),
+        ]
+
+    def mass_properties(self, fs: FlightState) -> MassProperties:
+        p = fs.parameters
+        J = inertia_tensor(p["Ixx"], p["Iyy"], p["Izz"], p["Ixy"], p["Ixz"], p["Iyz"])
+        return MassProperties(p["mass"], J, ca.vertcat(p["hx"], p["hy"], p["hz"]))
+
+    def gravity(self, h, fs):
+        return fs.parameters["gravity"]
+
+    def forces_and_moments(self, fs: FlightState):
+        return ca.DM.zeros(3), ca.DM.zeros(3)
+
+
+@pytest.fixture(scope="session")
+def free_body_quaternion():
+    return FreeBody(layout="quaternion")
+
+
+@pytest.fixture(scope="session")
+def free_body_wind():
+    return FreeBody(layout="wind")
+
+
+@pytest.fixture(scope="session")
+def beaver():
+    import ocp
+
+    return ocp.load_model("beaver")

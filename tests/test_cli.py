@@ -1,0 +1,76 @@
+"""The ocp command: success paths and one-line user errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ocp.cli import main
+
+
+def run_cli(capsys, *args):
+    try:
+        status = main(list(args))
+    except SystemExit as exc:  # argparse's own errors
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_models_lists_beaver_with_source(capsys):
+    status, out, _ = run_cli(capsys, "models")
+    assert status == 0
+    assert "beaver" in out and "FDC" in out
+    status, out, _ = run_cli(capsys, "models", "--json")
+    assert any(m["name"] == "beaver" and m["source"] for m in json.loads(out))
+
+
+def test_simulate_writes_csv_plot_and_json(capsys, tmp_path):
+    csv_path, png = tmp_path / "b.csv", tmp_path / "b.png"
+    status, out, err = run_cli(
+        capsys, "simulate", "beaver", "--duration", "2", "--state", "V=45", "alpha=7.4deg", "h=2000ft",
+        "--control", "elevator=-1.4deg", "--csv", str(csv_path), "--plot", str(png),
+    )  # fmt: skip
+    assert status == 0, err
+    assert csv_path.exists() and png.exists()
+    assert "h " in out
+    status, out, _ = run_cli(capsys, "simulate", "beaver", "--duration", "0.5", "--state", "V=45", "--json")
+    data = json.loads(out)
+    assert data["states"]["h"][0] == 0.0 and len(data["time"]) == 51
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["simulate", "cessna", "--duration", "1"], "unknown model 'cessna'; allowed: "),
+        (
+            ["simulate", "beaver", "--duration", "1", "--state", "speed=3"],
+            "unknown state 'speed'; allowed: V,",
+        ),
+        (["simulate", "beaver", "--duration", "1", "--control", "throttle=1"], "unknown control 'throttle'"),
+        (["simulate", "beaver", "--duration", "1", "--set", "weight=1"], "unknown parameter 'weight'"),
+        (["simulate", "beaver", "--duration", "1", "--state", "V=fast"], "not a number"),
+        (["simulate", "beaver", "--duration", "1", "--state", "V=inf"], "not a finite number"),
+        (["simulate", "beaver", "--duration", "1", "--state", "V"], "NAME=VALUE"),
+        (["simulate", "beaver", "--duration", "-3"], "duration"),
+        (["simulate", "beaver", "--duration", "1", "--set", "mass=-5"], "parameter 'mass'"),
+        (["simulate", "beaver", "--duration", "1", "--csv", "/no/such/dir/x.csv"], "does not exist"),
+        (["simulate", "beaver"], "--duration"),
+    ],
+)
+def test_user_errors_are_one_line_with_status_2(capsys, args, message):
+    status, _out, err = run_cli(capsys, *args)
+    assert status == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
+
+
+def test_console_script_runs_as_a_process(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "ocp.cli", "simulate", "beaver", "--duration", "1", "--state", "X=1"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.startswith("ocp: error: unknown state 'X'")
