@@ -47,7 +47,8 @@ class Beaver(RigidBodyAircraft):
     description = "DHC-2 Beaver, FDC toolbox nonlinear model (piston single, 35-55 m/s)"
     source = "Rauw, FDC 1.2 toolbox (1997); Tjee & Mulder, Delft LR-556 (1988)"
     default_trim_controls = ("elevator", "aileron", "rudder", "manifold_pressure")
-    default_free_climb_control = "manifold_pressure"
+    climb_control = "manifold_pressure"  # held fixed when the climb angle is free (FDC)
+    reference_speed = 45.0  # m/s, FDC's default trim speed
 
     def __init__(self, layout: str = "wind", **parameter_overrides: float):
         self.data = load_data()

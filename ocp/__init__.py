@@ -16,6 +16,8 @@ from .errors import (
 )
 from .model import Model
 from .simulate import SimulationResult, simulate
+from .sweep import SweepResult, sweep
+from .trim import TrimCondition, TrimPoint, trim
 from .variables import Schema, Variable
 
 
@@ -48,10 +50,15 @@ __all__ = [
     "Schema",
     "SimulationResult",
     "SolveError",
+    "SweepResult",
+    "TrimCondition",
     "TrimError",
+    "TrimPoint",
     "UnknownNameError",
     "Variable",
     "available_models",
     "load_model",
     "simulate",
+    "sweep",
+    "trim",
 ]

@@ -35,9 +35,13 @@ class ModelError(InputError):
 
 
 class TrimError(OcpError):
-    """A flight condition that could not be trimmed."""
+    """A flight condition that could not be trimmed; ``trim_point`` holds the failed attempt."""
 
     exit_status = 1
+
+    def __init__(self, message: str, trim_point=None):
+        super().__init__(message)
+        self.trim_point = trim_point
 
 
 class SolveError(OcpError):

@@ -162,6 +162,11 @@ class Model(ABC):
                     )
         return messages
 
+    def __getstate__(self) -> dict:
+        # CasADi graphs and solvers are rebuilt on demand in the receiving process
+        drop = {"_symbolic", "dynamics", "output_function", "_trim_problems"}
+        return {k: v for k, v in self.__dict__.items() if k not in drop}
+
     def summary(self) -> dict:
         return {"name": self.name, "description": self.description, "source": self.source}
 

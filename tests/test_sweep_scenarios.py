@@ -1,0 +1,135 @@
+"""Sweeps (warm-started, with failures kept, on executors including Dask) and scenario files."""
+
+import json
+import math
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+import ocp
+from ocp.cli import main
+from ocp.errors import ScenarioError, UnknownNameError
+from ocp.scenario import run_scenario
+
+SCENARIOS = sorted((Path(__file__).parent.parent / "scenarios").glob("*.toml"))
+
+
+@pytest.fixture(scope="module")
+def beaver():
+    return ocp.load_model("beaver")
+
+
+def test_sweep_keeps_failed_points_and_matches_single_trims(beaver):
+    climbs = [0.0, math.radians(3), math.radians(40)]
+    result = ocp.sweep(beaver, {"climb_angle": climbs}, speed=45.0, altitude=609.6)
+    assert [p.success for p in result.points] == [True, True, False]
+    assert "manifold_pressure at its upper limit" in result.points[2].message
+    single = ocp.trim(beaver, 45.0, altitude=609.6, climb_angle=math.radians(3))
+    assert result.points[1].state["alpha"] == pytest.approx(single.state["alpha"], abs=1e-10)
+    assert "NO" in result.report()
+
+
+def test_sweep_over_a_parameter_and_a_control(beaver):
+    result = ocp.sweep(beaver, {"mass": [2000.0, 2300.0], "flaps": [0.0, math.radians(10)]}, speed=45.0)
+    assert result.succeeded == 4
+    alphas = [p.state["alpha"] for p in result.points]
+    assert alphas[0] > alphas[1]  # flaps lower the trim alpha
+    assert alphas[2] > alphas[0]  # heavier needs more alpha
+    with pytest.raises(UnknownNameError, match="sweep variable 'weight'"):
+        ocp.sweep(beaver, {"weight": [1.0]}, speed=45.0)
+
+
+def test_sweep_on_an_executor_matches_serial(beaver):
+    grid = {"speed": [40.0, 45.0, 50.0, 55.0]}
+    serial = ocp.sweep(beaver, grid, altitude=0.0)
+    with ThreadPoolExecutor(2) as pool:
+        parallel = ocp.sweep(beaver, grid, executor=pool, altitude=0.0, chunks=2)
+    for a, b in zip(serial.points, parallel.points, strict=True):
+        assert a.controls["elevator"] == pytest.approx(b.controls["elevator"], abs=1e-10)
+
+
+def test_sweep_on_a_dask_local_cluster(beaver):
+    distributed = pytest.importorskip("dask.distributed", reason="install the 'dask' extra")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        result = ocp.sweep(
+            beaver, {"speed": [40.0, 45.0, 50.0]}, executor=client.get_executor(), altitude=0.0
+        )
+    assert result.succeeded == 3
+    assert result.points[1].controls["elevator"] == pytest.approx(
+        ocp.trim(beaver, 45.0).controls["elevator"], abs=1e-10
+    )
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_every_scenario_runs(path, tmp_path):
+    results = run_scenario(path, tmp_path)
+    assert results and all(r.success for r in results), [r.summary for r in results]
+    for r in results:
+        for f in r.files:
+            assert Path(f).exists()
+
+
+def test_scenario_errors(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[task]\nkind = 'trim'")
+    with pytest.raises(ScenarioError, match="malformed TOML"):
+        run_scenario(bad, tmp_path)
+    bad.write_text("[[task]]\nkind = 'trim'\nmodel = 'beaver'\nspeedd = 45\n")
+    with pytest.raises(ScenarioError, match=r"unknown key 'speedd'; allowed: .*speed"):
+        run_scenario(bad, tmp_path)
+    bad.write_text("[[task]]\nkind = 'trimm'\nmodel = 'beaver'\n")
+    with pytest.raises(ScenarioError, match="unknown kind 'trimm'"):
+        run_scenario(bad, tmp_path)
+    bad.write_text("[[task]]\nkind = 'trim'\nmodel = 'beaver'\naltitude = '2000 parsecs'\n")
+    with pytest.raises(ScenarioError, match="altitude"):
+        run_scenario(bad, tmp_path)
+    with pytest.raises(ScenarioError, match="does not exist"):
+        run_scenario(tmp_path / "missing.toml", tmp_path)
+
+
+def run_cli(capsys, *args):
+    try:
+        status = main(list(args))
+    except SystemExit as exc:
+        status = exc.code
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+def test_cli_trim_json_and_failure_status(capsys):
+    status, out, _ = run_cli(
+        capsys, "trim", "beaver", "--speed", "45", "--altitude", "2000ft", "--verify", "5", "--json"
+    )
+    assert status == 0
+    data = json.loads(out)
+    for key in ("model", "condition", "success", "status", "iterations", "solve_time_s", "state", "controls",
+                "parameters", "outputs", "residuals", "max_residual", "verification"):  # fmt: skip
+        assert key in data
+    assert data["condition"]["altitude"] == pytest.approx(609.6)
+    status, out, _ = run_cli(
+        capsys, "trim", "beaver", "--speed", "87.5kt", "--climb-angle", "30deg", "--json"
+    )
+    assert status == 1
+    data = json.loads(out)
+    assert data["success"] is False and "manifold_pressure" in data["message"]
+    status, _, err = run_cli(capsys, "trim", "beaver", "--speed", "45", "--fix", "throttle=1")
+    assert status == 2 and "unknown control 'throttle'" in err
+    status, _, err = run_cli(capsys, "trim", "beaver", "--climb-angle", "steep")
+    assert status == 2 and "--climb-angle" in err
+
+
+def test_cli_sweep_csv_and_plot(capsys, tmp_path):
+    csv_path, png = tmp_path / "s.csv", tmp_path / "s.png"
+    status, _out, _ = run_cli(capsys, "sweep", "beaver", "--speed", "40:50:3", "--altitude", "0,1000",
+                             "--csv", str(csv_path), "--plot", str(png), "--quiet")  # fmt: skip
+    assert status == 0
+    assert len(csv_path.read_text().splitlines()) == 7
+    assert png.stat().st_size > 1000
+    status, _, err = run_cli(capsys, "sweep", "beaver", "--speed", "45")
+    assert status == 2 and "swept flag" in err
