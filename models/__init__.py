@@ -15,6 +15,7 @@ from ocp.model import Model
 # name -> "module:Class"
 BUILT_IN = {
     "beaver": "models.beaver:Beaver",
+    "derivatives": "models.derivatives:DerivativeAircraft",
 }
 
 

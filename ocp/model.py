@@ -164,7 +164,7 @@ class Model(ABC):
 
     def __getstate__(self) -> dict:
         # CasADi graphs and solvers are rebuilt on demand in the receiving process
-        drop = {"_symbolic", "dynamics", "output_function", "_trim_problems"}
+        drop = {"_symbolic", "dynamics", "output_function", "_trim_problems", "_trim_scan"}
         return {k: v for k, v in self.__dict__.items() if k not in drop}
 
     def summary(self) -> dict:

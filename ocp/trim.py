@@ -364,13 +364,10 @@ def _guess(
     u = controls.to_array(fixed)
     x = states.to_array({"V": V, "h": cond.altitude, "psi": cond.heading, "phi": phi})
     ix = states.index
-    alphas = np.radians(np.linspace(-4.0, 25.0, 59))
-    n_scan = len(alphas)
-
-    def scan(x_cols, u_cols):
-        xdot = np.asarray(model.dynamics.map(n_scan)(x_cols, u_cols, np.repeat(p[:, None], n_scan, 1)))
-        y = np.asarray(model.output_function.map(n_scan)(x_cols, u_cols, np.repeat(p[:, None], n_scan, 1)))
-        return xdot, y
+    alphas = np.radians(np.linspace(-4.0, 25.0, SCAN_POINTS))
+    n_scan = SCAN_POINTS
+    scan_outputs, scan_dynamics = _scan_functions(model)
+    P = np.repeat(p[:, None], n_scan, 1)
 
     # model states at their steady value for the current controls (e.g. engine power)
     x = _settle_model_states(model, x, u, p)
@@ -378,7 +375,7 @@ def _guess(
     X[ix("alpha")] = alphas
     X[ix("theta")] = alphas + gamma
     U = np.repeat(u[:, None], n_scan, 1)
-    _, y = scan(X, U)
+    y = np.asarray(scan_outputs(X, U, P))
     lift_excess = y[model.outputs.index("load_factor")] - n_required
     alpha = _first_root(alphas, lift_excess, default=math.radians(4.0))
     x[ix("alpha")] = alpha
@@ -401,12 +398,23 @@ def _guess(
         values = np.linspace(lo, hi, n_scan)
         U = np.repeat(u[:, None], n_scan, 1)
         U[controls.index(climb_control)] = values
-        X = np.repeat(x[:, None], n_scan, 1)
-        X = np.column_stack([_settle_model_states(model, X[:, k], U[:, k], p) for k in range(n_scan)])
-        xdot, _ = scan(X, U)
+        X = np.column_stack([_settle_model_states(model, x, U[:, k], p) for k in range(n_scan)])
+        xdot = np.asarray(scan_dynamics(X, U, P))
         u[controls.index(climb_control)] = _first_root(values, xdot[ix("V")], default=values[n_scan // 3])
         x = _settle_model_states(model, x, u, p)
     return x, u, np.array([omega, gamma, q_pull, cond.roll_rate or 0.0])
+
+
+SCAN_POINTS = 30
+
+
+def _scan_functions(model: Model):
+    """The model's output and dynamics Functions mapped over the guess scan (built once)."""
+    cached = model.__dict__.get("_trim_scan")
+    if cached is None:
+        cached = (model.output_function.map(SCAN_POINTS), model.dynamics.map(SCAN_POINTS))
+        model.__dict__["_trim_scan"] = cached
+    return cached
 
 
 def _settle_model_states(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
