@@ -16,6 +16,7 @@ from ocp.model import Model
 BUILT_IN = {
     "beaver": "models.beaver:Beaver",
     "derivatives": "models.derivatives:DerivativeAircraft",
+    "f16": "models.f16:F16",
     "f4_climb": "models.climb:ClimbVehicle",
 }
 

@@ -22,6 +22,7 @@ the controls' default settings with the least sideslip. Variables are scaled by 
 
 from __future__ import annotations
 
+import inspect
 import math
 import threading
 import time
@@ -527,12 +528,10 @@ def trim(
         speed = getattr(model, "reference_speed", None)
         if speed is None:
             raise InputError("trim: give a speed (m/s)")
-    unknown = set(condition) - set(
-        make_condition.__code__.co_varnames[2 : make_condition.__code__.co_argcount]
-    )
+    allowed = [n for n in inspect.signature(make_condition).parameters if n not in ("model", "speed")]
+    unknown = sorted(set(condition) - set(allowed))
     if unknown:
-        allowed = make_condition.__code__.co_varnames[1 : make_condition.__code__.co_argcount]
-        raise UnknownNameError("trim option", sorted(unknown)[0], list(allowed))
+        raise UnknownNameError("trim option", unknown[0], ["speed", "guess", *allowed])
     cond = make_condition(model, speed, **condition)
     return solve_condition(model, cond, guess)
 
@@ -573,11 +572,10 @@ def solve_condition(model: Model, cond: TrimCondition, guess: TrimPoint | None =
             [guess.outputs.get("turn_rate", 0.0), guess.outputs["flight_path_angle"], cond.pull_up_rate or 0.0,
              cond.roll_rate or 0.0]
         )  # fmt: skip
-        for i, (lo, hi) in enumerate(zip(lbx, ubx, strict=True)):
-            if lo == hi:
-                (x0 if i < nx else u0 if i < nx + nu else aux0)[
-                    i if i < nx else i - nx if i < nx + nu else i - nx - nu
-                ] = lo
+        z_guess = np.concatenate([x0, u0, aux0])
+        fixed_now = lbx == ubx  # the new condition's given values replace the guess's
+        z_guess[fixed_now] = lbx[fixed_now]
+        x0, u0, aux0 = z_guess[:nx], z_guess[nx : nx + nu], z_guess[nx + nu :]
     else:
         x0, u0, aux0 = _guess(
             model, cond, fixed, p, climb_control if climb_control in free_controls else None

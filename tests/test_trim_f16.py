@@ -1,0 +1,68 @@
+"""F-16 trims against Stevens & Lewis (Aircraft Control and Simulation, Table 3.6-3 and Section 3.6).
+
+Book units: ft/s, degrees for the elevator; the workbench is SI and converts at this boundary."""
+
+import math
+
+import pytest
+
+import ocp
+from ocp.errors import TrimError
+
+FT = 0.3048
+
+
+@pytest.fixture(scope="module")
+def f16():
+    return ocp.load_model("f16")
+
+
+def test_nominal_trim_table_3_6_3(f16):
+    """Column 1: Vt = 502 ft/s, h = 0, xcg = 0.35, wings level, gamma = 0: alpha = theta = 0.03691 rad,
+    beta = 0, throttle 0.1385, elevator -0.7588 deg, aileron = rudder = 0."""
+    point = ocp.trim(f16, 502 * FT, altitude=0.0, parameters={"xcg": 0.35})
+    assert point.success and point.max_residual < 1e-9
+    assert point.state["alpha"] == pytest.approx(0.03691, abs=5e-6)
+    assert point.state["theta"] == pytest.approx(0.03691, abs=5e-6)
+    assert point.controls["throttle"] == pytest.approx(0.1385, abs=5e-5)
+    assert math.degrees(point.controls["elevator"]) == pytest.approx(-0.7588, abs=5e-5)
+    for name in ("beta",):
+        assert point.state[name] == pytest.approx(0.0, abs=1e-7)
+    for name in ("aileron", "rudder"):
+        assert point.controls[name] == pytest.approx(0.0, abs=1e-7)
+    # engine power at its commanded value (the power lag is steady)
+    assert f16.derivatives(point.state, point.controls)["power"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_pull_up_needs_more_than_full_throttle(f16):
+    """Stevens & Lewis' 0.3 rad/s pull-up at 502 ft/s (xcg 0.3) needs throttle 1.023: only without limits."""
+    point = ocp.trim(f16, 502 * FT, pull_up_rate=0.3, enforce_limits=False, parameters={"xcg": 0.3})
+    assert point.controls["throttle"] == pytest.approx(1.023, abs=5e-4)
+    assert point.state["q"] == pytest.approx(0.3, abs=1e-12)
+    with pytest.raises(TrimError, match="throttle at its upper limit 1"):
+        ocp.trim(f16, 502 * FT, pull_up_rate=0.3, parameters={"xcg": 0.3})
+
+
+def test_slow_trim_is_flagged_outside_the_table_envelope(f16):
+    """The book's 130 ft/s trim sits at alpha = 45.6 deg, just past the tables (extrapolated)."""
+    point = ocp.trim(f16, 130 * FT, parameters={"xcg": 0.35})
+    assert point.success
+    assert math.degrees(point.state["alpha"]) == pytest.approx(45.6, abs=0.05)
+    assert any(m.startswith("alpha") for m in point.envelope)
+
+
+def test_coordinated_turn(f16):
+    rate = math.radians(10)
+    point = ocp.trim(f16, 502 * FT, turn_rate=rate)
+    assert point.outputs["lateral_load_factor"] == pytest.approx(0.0, abs=1e-10)
+    assert f16.derivatives(point.state, point.controls)["psi"] == pytest.approx(rate, abs=1e-10)
+    assert point.outputs["load_factor"] > 1.0
+    assert point.verify(5.0)["max_drift"] < 1e-5
+
+
+def test_climb_beyond_the_engine_fails_with_the_throttle_named(f16):
+    """At 9 km the thinner air leaves too little thrust for a 30 deg climb at 502 ft/s."""
+    with pytest.raises(TrimError) as err:
+        ocp.trim(f16, 502 * FT, altitude=9000.0, climb_angle=math.radians(30))
+    message = str(err.value)
+    assert "throttle at its upper limit 1" in message and "V_dot" in message
