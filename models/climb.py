@@ -385,7 +385,7 @@ class ClimbVehicle(Model):
         return self._controls
 
     @property
-    def outputs(self) -> Schema:
+    def model_outputs(self) -> Schema:
         return self._outputs
 
     # --- tables -------------------------------------------------------------------------------

@@ -207,7 +207,7 @@ class RigidBodyAircraft(Model):
         return self._controls
 
     @property
-    def outputs(self) -> Schema:
+    def model_outputs(self) -> Schema:
         return self._outputs
 
     @property
@@ -326,7 +326,8 @@ class RigidBodyAircraft(Model):
         # z = g(z) exactly. They enter affinely, so one linear solve is exact.
         z = ca.vertcat(alpha_dot, beta_dot)
         z_out = ca.vertcat(alpha_dot_out, beta_dot_out)
-        y = ca.vertcat(*[outputs[n] for n in self.output_names])
+        model_output_names = self.model_outputs.names
+        y = ca.vertcat(*[outputs[n] for n in model_output_names])
         if ca.depends_on(ca.vertcat(xdot, y), z):
             jac = ca.jacobian(z_out, z)
             if ca.depends_on(jac, z):
@@ -338,7 +339,7 @@ class RigidBodyAircraft(Model):
             z_solved = ca.solve(ca.DM.eye(2) - jac, z0) if sym is ca.MX else _solve2(ca.DM.eye(2) - jac, z0)
             xdot = ca.substitute(xdot, z, z_solved)
             y = ca.substitute(y, z, z_solved)
-        outputs = {n: y[i] for i, n in enumerate(self.output_names)}
+        outputs = {n: y[i] for i, n in enumerate(model_output_names)}
         return xdot, outputs
 
 

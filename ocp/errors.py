@@ -34,6 +34,10 @@ class ModelError(InputError):
     """A model definition or a model parameter value that is invalid."""
 
 
+class UnknownParameterError(UnknownNameError, ModelError):
+    """A model parameter name that the model does not have."""
+
+
 class TrimError(OcpError):
     """A flight condition that could not be trimmed; ``trim_point`` holds the failed attempt."""
 

@@ -17,7 +17,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from .errors import ModelError, UnknownNameError
+from .errors import ModelError, UnknownNameError, UnknownParameterError
 from .variables import Schema, Variable
 
 
@@ -37,7 +37,9 @@ class Model(ABC):
 
     def __init__(self, **parameter_overrides: float):
         schema = self.parameter_schema_base()
-        schema.check_names(parameter_overrides.keys())
+        for name in parameter_overrides:
+            if name not in schema:
+                raise UnknownParameterError("parameter", name, schema.names)
         values = schema.to_array(parameter_overrides)
         self._check_parameter_ranges(schema, values)
         self._parameters = Schema(
@@ -64,7 +66,15 @@ class Model(ABC):
 
     @property
     @abstractmethod
-    def outputs(self) -> Schema: ...
+    def model_outputs(self) -> Schema:
+        """The model's own outputs (air data, load factors, ...)."""
+
+    @cached_property
+    def outputs(self) -> Schema:
+        """The model's outputs, then ``envelope_excess``: 0 inside the range where the model's data
+        is valid, else the summed distance outside it, each in units of the variable's nominal
+        scale (a flag for trim and optimization results; it never bounds anything)."""
+        return self.model_outputs + Schema("output", (ENVELOPE_EXCESS,))
 
     @property
     def state_names(self) -> list[str]:
@@ -94,6 +104,8 @@ class Model(ABC):
         u = ca.vertcat(*[sym.sym(n) for n in self.control_names]) if len(self.controls) else sym(0, 1)
         p = ca.vertcat(*[sym.sym(n) for n in self.parameter_names]) if len(self.parameters) else sym(0, 1)
         xdot, outputs = self.build(x, u, p)
+        outputs = dict(outputs)
+        outputs[ENVELOPE_EXCESS.name] = self._envelope_excess(x, u, outputs)
         missing = [n for n in self.output_names if n not in outputs]
         if missing:
             raise ModelError(f"model '{self.name}' does not define outputs {missing}")
@@ -148,12 +160,21 @@ class Model(ABC):
         p = self.parameter_array(parameters)
         return self.outputs.to_dict(self.output_function(x, u, p))
 
+    def _envelope_excess(self, x, u, outputs: dict):
+        excess = 0
+        for schema, values in ((self.states, x), (self.controls, u)):
+            for i, var in enumerate(schema):
+                excess = excess + _outside(values[i], var)
+        for var in self.model_outputs:
+            excess = excess + _outside(outputs[var.name], var)
+        return excess
+
     def envelope_violations(self, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> list[str]:
         """Messages for every state, control or output outside the range where the model's data is
         valid (``Variable.valid_lower``/``valid_upper``). Empty inside the envelope."""
-        y = np.asarray(self.output_function(x, u, p)).reshape(-1)
+        y = np.asarray(self.output_function(x, u, p)).reshape(-1)[: len(self.model_outputs)]
         messages = []
-        for schema, values in ((self.states, x), (self.controls, u), (self.outputs, y)):
+        for schema, values in ((self.states, x), (self.controls, u), (self.model_outputs, y)):
             for var, value in zip(schema, np.asarray(values).reshape(-1), strict=True):
                 if value < var.valid_lower - 1e-12 or value > var.valid_upper + 1e-12:
                     messages.append(
@@ -186,6 +207,22 @@ class Model(ABC):
         for n in names:
             if n not in self.controls:
                 raise UnknownNameError("control", n, self.control_names)
+
+
+ENVELOPE_EXCESS = Variable(
+    "envelope_excess", "-", "distance outside the model's data envelope (0 inside), in nominal scales"
+)
+
+
+def _outside(value, var: Variable):
+    """Scaled distance of a symbolic value outside the variable's valid range (0 inside)."""
+    scale = max(abs(var.nominal), 1e-12)
+    out = 0
+    if math.isfinite(var.valid_lower):
+        out = out + ca.fmax(0, var.valid_lower - value) / scale
+    if math.isfinite(var.valid_upper):
+        out = out + ca.fmax(0, value - var.valid_upper) / scale
+    return out
 
 
 def positive(

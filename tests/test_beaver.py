@@ -84,6 +84,8 @@ def test_parameter_override_and_validation():
         ocp.load_model("beaver", mass=-1.0)
     with pytest.raises(ocp.UnknownNameError, match=r"allowed: .*mass"):
         ocp.load_model("beaver", mas=2000.0)
+    with pytest.raises(ocp.ModelError, match="unknown parameter 'mas'"):
+        ocp.load_model("beaver", mas=2000.0)
 
 
 def test_envelope_flags_low_speed(beaver):
@@ -94,3 +96,7 @@ def test_envelope_flags_low_speed(beaver):
     assert any(m.startswith("V = 30") for m in messages)
     x_ok = beaver.state_array({"V": 45.0, "h": 500.0})
     assert beaver.envelope_violations(x_ok, u, p) == []
+    # the same flag as an output, for trajectories: the distance below 35 m/s in nominal scales
+    excess = beaver.evaluate_outputs({"V": 30.0, "h": 500.0}, {})["envelope_excess"]
+    assert excess == pytest.approx((35.0 - 30.0) / beaver.states["V"].nominal)
+    assert beaver.evaluate_outputs({"V": 45.0, "h": 500.0}, {})["envelope_excess"] == 0.0
