@@ -36,8 +36,17 @@ def save_figure(fig, path: str | Path) -> Path:
     return path
 
 
-def plot_time_series(result, path: str | Path, names: list[str] | None = None) -> Path:
-    """One panel per named series (states by default) of a simulation or trajectory result."""
+def plot_time_series(
+    result,
+    path: str | Path,
+    names: list[str] | None = None,
+    min_span: dict | None = None,
+    title: str | None = None,
+) -> Path:
+    """One panel per named series (states by default) of a simulation or trajectory result.
+
+    ``min_span`` ({name: SI value}) keeps a panel's vertical range at least that wide, so that a
+    series that stays constant (a verified trim) is drawn flat instead of magnifying round-off."""
     series = {**result.states, **result.controls, **result.outputs}
     names = names or list(result.states)
     for n in names:
@@ -49,12 +58,18 @@ def plot_time_series(result, path: str | Path, names: list[str] | None = None) -
     for ax, name in zip(axes.flat, names, strict=False):
         values, unit = display(series[name], result.units.get(name, "-"))
         ax.plot(result.time, values, lw=1.4)
+        if min_span and name in min_span:
+            half = 0.5 * display(np.array([min_span[name]]), result.units.get(name, "-"))[0][0]
+            middle = 0.5 * (np.max(values) + np.min(values))
+            if np.max(values) - np.min(values) < 2 * half:
+                ax.set_ylim(middle - half, middle + half)
+        ax.ticklabel_format(axis="y", useOffset=False)
         ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(names) :]:
         ax.set_visible(False)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.suptitle(f"{result.model}: simulation")
+    fig.suptitle(title or f"{result.model}: simulation")
     fig.tight_layout()
     return save_figure(fig, path)

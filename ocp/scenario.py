@@ -189,7 +189,9 @@ def run_trim_task(task: dict, out: Path, name: str) -> TaskResult:
 
             sim = simulate(model, duration, point.state, point.controls, point.parameters, dt=0.05)
             names = ["V", "alpha", "beta", "p", "q", "r", "phi", "theta", "h"]
-            files.append(str(sim.plot(out / f"{name}_verification.png", names)))
+            spans = {n: 0.02 * model.states[n].nominal for n in names}
+            title = f"{model.name}: simulation from the trim '{name}' (flat lines: the trim holds)"
+            files.append(str(sim.plot(out / f"{name}_verification.png", names, min_span=spans, title=title)))
     files.insert(0, _write_json(out / f"{name}.json", point.to_dict()))
     summary = (
         f"trim {model.name}: {'ok' if point.success else 'FAILED'}, alpha {math.degrees(point.state['alpha']):.4g} deg, "

@@ -82,11 +82,12 @@ class SimulationResult:
                 writer.writerow([repr(float(v)) for v in row])
         return path
 
-    def plot(self, path: str | Path, names: list[str] | None = None) -> Path:
-        """Plot states (or the given names) against time into an image file."""
+    def plot(self, path: str | Path, names: list[str] | None = None, **options) -> Path:
+        """Plot states (or the given names) against time into an image file (options: ``min_span``,
+        ``title``; see :func:`ocp.plots.plot_time_series`)."""
         from .plots import plot_time_series
 
-        return plot_time_series(self, path, names)
+        return plot_time_series(self, path, names, **options)
 
 
 def _control_schedule(
