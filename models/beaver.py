@@ -46,6 +46,8 @@ class Beaver(RigidBodyAircraft):
     name = "beaver"
     description = "DHC-2 Beaver, FDC toolbox nonlinear model (piston single, 35-55 m/s)"
     source = "Rauw, FDC 1.2 toolbox (1997); Tjee & Mulder, Delft LR-556 (1988)"
+    handling_class = "I"  # MIL-F-8785C aircraft class
+    flight_phase_category = "B"  # MIL-F-8785C flight-phase category (default)
     default_trim_controls = ("elevator", "aileron", "rudder", "manifold_pressure")
     climb_control = "manifold_pressure"  # held fixed when the climb angle is free (FDC)
     reference_speed = 45.0  # m/s, FDC's default trim speed

@@ -229,6 +229,8 @@ class F16(RigidBodyAircraft):
     name = "f16"
     description = "F-16, Stevens & Lewis low-fidelity model (NASA TP-1538 tables), afterburning turbofan"
     source = "Stevens & Lewis, Aircraft Control and Simulation (2003), Appendix A; NASA TP-1538 (1979)"
+    handling_class = "IV"  # MIL-F-8785C aircraft class
+    flight_phase_category = "A"  # MIL-F-8785C flight-phase category (default)
     default_trim_controls = ("throttle", "elevator", "aileron", "rudder")
     climb_control = "throttle"  # held fixed when the climb angle is free
     reference_speed = 502 * 0.3048  # m/s, the book's nominal trim speed (502 ft/s)

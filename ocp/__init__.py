@@ -14,7 +14,9 @@ from .errors import (
     TrimError,
     UnknownNameError,
 )
+from .linear import LinearModel, linearize
 from .model import Model
+from .modes import ModalAnalysis, Mode
 from .simulate import SimulationResult, simulate
 from .sweep import SweepResult, sweep
 from .trim import TrimCondition, TrimPoint, trim
@@ -43,6 +45,9 @@ def available_models() -> list[dict]:
 __all__ = [
     "CodegenError",
     "InputError",
+    "LinearModel",
+    "ModalAnalysis",
+    "Mode",
     "Model",
     "ModelError",
     "OcpError",
@@ -57,6 +62,7 @@ __all__ = [
     "UnknownNameError",
     "Variable",
     "available_models",
+    "linearize",
     "load_model",
     "simulate",
     "sweep",

@@ -163,7 +163,7 @@ def trim_kwargs(task: dict, model, where: str) -> dict:
     return kwargs
 
 
-def _write_json(path: Path, data) -> str:
+def write_json(path: Path, data) -> str:
     path.write_text(json.dumps(data, indent=2, allow_nan=True))
     return str(path)
 
@@ -192,7 +192,7 @@ def run_trim_task(task: dict, out: Path, name: str) -> TaskResult:
             spans = {n: 0.02 * model.states[n].nominal for n in names}
             title = f"{model.name}: simulation from the trim '{name}' (flat lines: the trim holds)"
             files.append(str(sim.plot(out / f"{name}_verification.png", names, min_span=spans, title=title)))
-    files.insert(0, _write_json(out / f"{name}.json", point.to_dict()))
+    files.insert(0, write_json(out / f"{name}.json", point.to_dict()))
     summary = (
         f"trim {model.name}: {'ok' if point.success else 'FAILED'}, alpha {math.degrees(point.state['alpha']):.4g} deg, "
         + ", ".join(f"{c} {point.controls[c]:.5g}" for c in getattr(model, "default_trim_controls", ()))
@@ -235,7 +235,7 @@ def run_sweep_task(task: dict, out: Path, name: str) -> TaskResult:
             raise ScenarioError(f"{where}.grid.{key}: give a list or 'start:stop:count'")
     kwargs = trim_kwargs(task, model, where)
     result = sweep(model, grid, **kwargs)
-    files = [_write_json(out / f"{name}.json", result.to_dict()), str(result.to_csv(out / f"{name}.csv"))]
+    files = [write_json(out / f"{name}.json", result.to_dict()), str(result.to_csv(out / f"{name}.csv"))]
     if task.get("plot", True):
         files.append(str(result.plot(out / f"{name}.png")))
     ok = result.succeeded == len(result.points)

@@ -192,18 +192,36 @@ def _dynamics_for(model: Model, backend: str, compiled) -> ca.Function:
 
 
 def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.ndarray:
+    """CVODES over each stretch of constant controls; it restarts where a control jumps, since a
+    step across a discontinuity would fail the error test."""
     sym = ca.MX if model.symbol_type is ca.MX or not isinstance(dynamics, ca.Function) else ca.SX
     x = sym.sym("x", len(model.states))
     u = sym.sym("u", len(model.controls))
     pp = sym.sym("p", len(model.parameters))
     dae = {"x": x, "u": u, "p": pp, "ode": dynamics(x, u, pp)}
     opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
-    integrator = ca.integrator("simulate", "cvodes", dae, 0.0, times[1:], opts)
-    try:
-        result = integrator(x0=x0, u=u_grid, p=p)
-    except RuntimeError as exc:
-        raise SolveError(f"CVODES failed: {str(exc).splitlines()[-1]}") from None
-    return np.asarray(result["xf"])
+    dt = times[1] - times[0]
+    n = u_grid.shape[1]
+    jumps = np.flatnonzero(np.any(u_grid[:, 1:] != u_grid[:, :-1], axis=0)) + 1
+    starts = [0, *jumps.tolist()]
+    ends = [*jumps.tolist(), n]
+    integrators: dict[int, ca.Function] = {}
+    pieces, state = [], x0
+    for a, b in zip(starts, ends, strict=True):
+        length = b - a
+        if length not in integrators:
+            grid = dt * np.arange(1, length + 1)
+            integrators[length] = ca.integrator("simulate", "cvodes", dae, 0.0, grid, opts)
+        try:
+            result = integrators[length](x0=state, u=np.repeat(u_grid[:, a : a + 1], length, axis=1), p=p)
+        except RuntimeError as exc:
+            raise SolveError(
+                f"CVODES failed after t = {times[a]:.4g} s: {str(exc).splitlines()[-1]}"
+            ) from None
+        piece = np.asarray(result["xf"]).reshape(len(x0), length)
+        pieces.append(piece)
+        state = piece[:, -1]
+    return np.hstack(pieces)
 
 
 def rk4_step_function(dynamics: ca.Function, nx: int, nu: int, np_: int, sym=ca.SX) -> ca.Function:

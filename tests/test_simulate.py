@@ -56,3 +56,16 @@ def test_bad_arguments(beaver):
         ocp.simulate(beaver, -1.0, CRUISE)
     with pytest.raises(ocp.UnknownNameError, match="control 'throttle'"):
         ocp.simulate(beaver, 1.0, CRUISE, {"throttle": 1.0})
+
+
+def test_cvodes_restarts_at_control_jumps(beaver):
+    """A doublet jumps straight from +0.02 to -0.02 rad: CVODES must not step across the jump."""
+    de = CRUISE_CONTROLS["elevator"]
+    schedule = {
+        **CRUISE_CONTROLS,
+        "elevator": lambda t: de + (0.02 if 1 <= t < 2 else -0.02 if 2 <= t < 3 else 0.0),
+    }
+    a = ocp.simulate(beaver, 6.0, CRUISE, schedule, dt=0.01)
+    b = ocp.simulate(beaver, 6.0, CRUISE, schedule, dt=0.01, method="rk4")
+    for name in ("V", "alpha", "q", "theta", "h"):
+        assert np.allclose(a.states[name], b.states[name], rtol=1e-6, atol=1e-6), name
