@@ -4,6 +4,7 @@ One symbolic model ``f(x, u, p)`` per aircraft; from it trim, linearization, opt
 simulation and generated C code.
 """
 
+from .codegen import CodegenResult, CompiledModel, codegen, load_compiled
 from .errors import (
     CodegenError,
     InputError,
@@ -44,6 +45,8 @@ def available_models() -> list[dict]:
 
 __all__ = [
     "CodegenError",
+    "CodegenResult",
+    "CompiledModel",
     "InputError",
     "LinearModel",
     "ModalAnalysis",
@@ -62,7 +65,9 @@ __all__ = [
     "UnknownNameError",
     "Variable",
     "available_models",
+    "codegen",
     "linearize",
+    "load_compiled",
     "load_model",
     "simulate",
     "sweep",
