@@ -16,10 +16,14 @@ from .errors import (
     UnknownNameError,
 )
 from .linear import LinearModel, linearize
+from .maneuver import Maneuver
+from .maneuver_dict import maneuver_from_dict
+from .mesh import Mesh
 from .model import Model
 from .modes import ModalAnalysis, Mode
 from .simulate import SimulationResult, simulate
 from .sweep import SweepResult, sweep
+from .trajectory import ManeuverSolution
 from .trim import TrimCondition, TrimPoint, trim
 from .variables import Schema, Variable
 
@@ -49,6 +53,9 @@ __all__ = [
     "CompiledModel",
     "InputError",
     "LinearModel",
+    "Maneuver",
+    "ManeuverSolution",
+    "Mesh",
     "ModalAnalysis",
     "Mode",
     "Model",
@@ -69,6 +76,7 @@ __all__ = [
     "linearize",
     "load_compiled",
     "load_model",
+    "maneuver_from_dict",
     "simulate",
     "sweep",
     "trim",

@@ -13,7 +13,7 @@ import sys
 
 from .errors import OcpError
 
-COMMAND_MODULES = ("models", "simulate", "trim", "linearize", "sweep", "codegen", "run")
+COMMAND_MODULES = ("models", "simulate", "trim", "linearize", "sweep", "solve", "codegen", "run")
 
 
 class OneLineParser(argparse.ArgumentParser):

@@ -36,6 +36,7 @@ from .atmosphere import G0
 from .errors import InputError, TrimError, UnknownNameError
 from .model import Model
 
+_WIND_ONLY = ("V", "alpha", "beta", "p", "q", "r", "phi", "theta", "psi")
 RESIDUAL_TOLERANCE = 1e-8  # largest steady residual (SI: m/s^2, rad/s^2, rad/s, ...) called a trim
 ROLL_AXES = ("stability", "body")
 AUX = ("omega", "gamma", "pitch_rate", "roll_rate")
@@ -173,6 +174,25 @@ class TrimPoint:
             drift[name] = float(np.max(np.abs(delta)))
         self.verification = {"duration_s": duration, "drift": drift, "max_drift": max(drift.values())}
         return self.verification
+
+    def in_layout(self, layout: str) -> TrimPoint:
+        """This trim with its state in another layout ("quaternion": body velocities and the
+        attitude quaternion), e.g. to start a maneuver of the quaternion-layout model from it."""
+        from dataclasses import replace
+
+        from . import kinematics as kin
+
+        if layout == "wind":
+            return self
+        if layout != "quaternion":
+            raise UnknownNameError("state layout", layout, ["wind", "quaternion"])
+        s = self.state
+        u, v, w = (float(c) for c in kin.body_velocity_from_wind(s["V"], s["alpha"], s["beta"]))
+        q = [float(c) for c in kin.quaternion_from_euler(s["phi"], s["theta"], s["psi"])]
+        state = {"u": u, "v": v, "w": w, "p": s["p"], "q": s["q"], "r": s["r"]}
+        state.update(zip(("q0", "q1", "q2", "q3"), q, strict=True))
+        state.update({k: val for k, val in s.items() if k not in _WIND_ONLY})
+        return replace(self, state=state, _model=None)
 
     def report(self) -> str:
         """A table for people: states, controls and outputs with units (angles also in degrees)."""
