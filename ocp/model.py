@@ -143,10 +143,7 @@ class Model(ABC):
         parameters: Mapping[str, float] | None = None,
     ) -> dict[str, float]:
         """State derivative ``{state name: value}`` (SI) at a named state, controls and parameters."""
-        x = self.state_array(state)
-        u = self.control_array(controls)
-        p = self.parameter_array(parameters)
-        return self.states.to_dict(self.dynamics(x, u, p))
+        return self.states.to_dict(self.dynamics(*self.arrays(state, controls, parameters)))
 
     def evaluate_outputs(
         self,
@@ -155,10 +152,12 @@ class Model(ABC):
         parameters: Mapping[str, float] | None = None,
     ) -> dict[str, float]:
         """Outputs ``{output name: value}`` (SI) at a named state, controls and parameters."""
-        x = self.state_array(state)
-        u = self.control_array(controls)
-        p = self.parameter_array(parameters)
-        return self.outputs.to_dict(self.output_function(x, u, p))
+        return self.outputs.to_dict(self.output_function(*self.arrays(state, controls, parameters)))
+
+    def arrays(self, state, controls, parameters=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x, u, p) arrays from named values, checked (names, finite numbers, parameter ranges);
+        missing names take their defaults."""
+        return self.state_array(state), self.control_array(controls), self.parameter_array(parameters)
 
     def _envelope_excess(self, x, u, outputs: dict):
         excess = 0
