@@ -6,6 +6,7 @@ registers a factory under the entry-point group ``ocp.models`` (``name = "packag
 
 from __future__ import annotations
 
+import functools
 import importlib
 from importlib.metadata import entry_points
 
@@ -21,11 +22,15 @@ BUILT_IN = {
 }
 
 
+@functools.cache
+def _plugins() -> dict[str, str]:
+    """Models that installed packages register under the entry-point group ``ocp.models``
+    (scanned once per process: the scan reads every installed package's metadata)."""
+    return {ep.name: ep.value for ep in entry_points(group="ocp.models")}
+
+
 def _registry() -> dict[str, str]:
-    reg = dict(BUILT_IN)
-    for ep in entry_points(group="ocp.models"):
-        reg.setdefault(ep.name, ep.value)
-    return reg
+    return {**_plugins(), **BUILT_IN}
 
 
 def model_names() -> list[str]:
@@ -33,7 +38,7 @@ def model_names() -> list[str]:
 
 
 def model_class(name: str):
-    reg = _registry()
+    reg = BUILT_IN if name in BUILT_IN else _registry()
     if name not in reg:
         raise UnknownNameError("model", name, sorted(reg))
     module_name, _, class_name = reg[name].partition(":")

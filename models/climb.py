@@ -185,10 +185,25 @@ class PiecewiseCubic:
     the interval to its left, as Dymos' look-up (``searchsorted(side='left')``) does.
     """
 
-    def __init__(self, x, columns: dict):
+    def __init__(self, x, columns: dict, bases=None):
         self.x = np.asarray(x, dtype=float)
         self.columns = {k: np.asarray(v, dtype=float) for k, v in columns.items()}
-        self.bases = np.concatenate(([self.x[0]], self.x[:-1], [self.x[-1]]))
+        if bases is None:
+            bases = np.concatenate(([self.x[0]], self.x[:-1], [self.x[-1]]))
+        self.bases = np.asarray(bases, dtype=float)
+
+    def window(self, lo: float, hi: float) -> PiecewiseCubic:
+        """The same cubics on the breakpoints within [lo, hi] only; outside it the cubic of the
+        adjacent interval continues. Values inside the window are unchanged (the coefficients were
+        made from the whole table), and the expression is shorter by the intervals left out."""
+        keep = np.flatnonzero((self.x >= lo) & (self.x <= hi))
+        first, last = int(keep[0]), int(keep[-1])
+        # row r of the full table is the interval starting at x[r - 1]; rows first..last+1 cover
+        # the window's intervals plus one each side, which then extend beyond it
+        rows = np.arange(first, last + 2)
+        return PiecewiseCubic(
+            self.x[keep], {k: v[rows] for k, v in self.columns.items()}, bases=self.bases[rows]
+        )
 
     def __call__(self, s) -> dict:
         above = [s > xi for xi in self.x]
@@ -206,6 +221,11 @@ class PiecewiseCubic:
         return out
 
 
+#: geopotential altitudes (ft) whose Akima pieces the model keeps: the 0..70 000 ft envelope with a
+#: margin; beyond it the end pieces continue (such altitudes are flagged as outside the envelope)
+ATMOSPHERE_WINDOW_FT = (-5000.0, 80000.0)
+
+
 class DymosAtmosphere:
     """Dymos' ``USatm1976Comp(h_def='geodetic')``: Akima splines through the 1976 table (ft, degR,
     psi, slug/ft^3) on the geopotential altitude; speed of sound from the temperature."""
@@ -214,9 +234,12 @@ class DymosAtmosphere:
         alt = table["alt_ft"]
         self.R0 = float(table["R0_m"])
         self.gamma_R = float(table["gamma"]) * float(table["gas_constant_ft_lbf_per_slug_degR"])
-        self.table = PiecewiseCubic(
+        full = PiecewiseCubic(
             alt, {k: akima_coefficients(alt, table[k]) for k in ("temp_degR", "pres_psi", "rho_slug_ft3")}
         )
+        # The table spans far beyond this vehicle's envelope; the intervals within a margin of it
+        # carry the same cubics and keep the model (and every NLP built on it) small.
+        self.table = full.window(*ATMOSPHERE_WINDOW_FT)
 
     def __call__(self, h) -> AirState:
         """Air at geometric altitude ``h`` (m): temperature K, pressure Pa, density kg/m^3, sound m/s."""

@@ -46,8 +46,9 @@ class PhaseLayout:
         self.Ue = ca.mtimes(self.U, tr.E) if nu else ca.MX(0, M)
         self.P = ca.repmat(nlp.P, 1, M)
         self.t = t0 + self.T * ca.DM(tr.nodes).T
-        self.F = model.dynamics.map(M)(self.X, self.Ue, self.P)
-        self._Y = None
+        # one mapped call gives the derivatives and the outputs: the two share their expressions
+        # (air data, forces), which are then evaluated once per node
+        self.F, self._Y = model.dynamics_and_outputs.map(M)(self.X, self.Ue, self.P)
         self.x_lo, self.x_hi = nlp.path_bounds(phase, model.states, M)
         self.u_lo, self.u_hi = nlp.path_bounds(phase, model.controls, Mu)
         self.model_u_lo, self.model_u_hi = self.u_lo[:, 0].copy(), self.u_hi[:, 0].copy()

@@ -119,6 +119,14 @@ class Model(ABC):
         return ca.Function(f"{self.name}_dynamics", [x, u, p], [xdot], ["x", "u", "p"], ["xdot"])
 
     @cached_property
+    def dynamics_and_outputs(self) -> ca.Function:
+        """``(x, u, p) -> (xdot, y)`` in one Function; their common subexpressions are shared."""
+        x, u, p, xdot, y = self._symbolic
+        return ca.Function(
+            f"{self.name}_dynamics_outputs", [x, u, p], [xdot, y], ["x", "u", "p"], ["xdot", "y"]
+        )
+
+    @cached_property
     def output_function(self) -> ca.Function:
         """CasADi Function ``outputs(x, u, p) -> y`` in ``output_names`` order."""
         x, u, p, _, y = self._symbolic
@@ -184,7 +192,14 @@ class Model(ABC):
 
     def __getstate__(self) -> dict:
         # CasADi graphs and solvers are rebuilt on demand in the receiving process
-        drop = {"_symbolic", "dynamics", "output_function", "_trim_problems", "_trim_scan"}
+        drop = {
+            "_symbolic",
+            "dynamics",
+            "output_function",
+            "dynamics_and_outputs",
+            "_trim_problems",
+            "_trim_scan",
+        }
         return {k: v for k, v in self.__dict__.items() if k not in drop}
 
     def summary(self) -> dict:

@@ -44,8 +44,10 @@ DYNAMIC_STATES = ("V", "alpha", "beta", "p", "q", "r")
 IPOPT_OPTIONS = {
     "ipopt.print_level": 0,
     "ipopt.sb": "yes",
-    "ipopt.tol": 1e-12,
-    "ipopt.constr_viol_tol": 1e-11,
+    # The constraints are scaled (rates by 0.01 rad/s^2): 1e-9 on them is about 1e-11 in SI, above the
+    # round-off of smooth table interpolants and far below RESIDUAL_TOLERANCE, which decides success.
+    "ipopt.tol": 1e-10,
+    "ipopt.constr_viol_tol": 1e-9,
     "ipopt.max_iter": 150,
     "ipopt.max_cpu_time": 10.0,
     "ipopt.mu_strategy": "adaptive",

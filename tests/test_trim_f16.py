@@ -66,3 +66,11 @@ def test_climb_beyond_the_engine_fails_with_the_throttle_named(f16):
         ocp.trim(f16, 502 * FT, altitude=9000.0, climb_angle=math.radians(30))
     message = str(err.value)
     assert "throttle at its upper limit 1" in message and "V_dot" in message
+
+
+def test_smooth_table_options_trim_across_the_envelope():
+    """The B-spline tables (for optimal control) trim as reliably as the book's linear lookup."""
+    smooth = ocp.load_model("f16", interpolation="bspline", engine="smooth")
+    result = ocp.sweep(smooth, {"speed": [130.0, 180.0, 230.0, 280.0], "altitude": [0.0, 5000.0, 10000.0]})
+    assert result.succeeded == len(result.points), result.report()
+    assert max(p.max_residual for p in result.points) < 1e-9
