@@ -42,11 +42,14 @@ SOLVE_CASES = {
     "climb_20x3": ("min-time climb, 60 nodes (20 x 3 LGR)", CLIMB, 20, 3),
     "climb_80x3": ("min-time climb, 240 nodes (80 x 3 LGR)", CLIMB, 80, 3),
     "climb_15x3": ("min-time climb, Dymos' mesh (15 x 3 LGR)", CLIMB, 15, 3),
+    "climb_15x3_solve": ("min-time climb, Dymos' mesh, no re-simulation", CLIMB, 15, 3),
     "f16_reversal": ("F-16 heading reversal", REVERSAL, None, None),
 }
 BASELINE_CASES = {"import_ocp": "python + import ocp", "import_dymos": "python + import dymos, openmdao"}
 DYMOS_LABEL = "Dymos min-time climb (Radau 15 x 3, SLSQP)"
 SAME_MESH = "climb_15x3"
+#: the same solve without the re-simulation check, timed like Dymos' run (which simulates nothing)
+SAME_MESH_SOLVE_ONLY = "climb_15x3_solve"
 #: BLAS thread pools pinned to one thread in every case's process (unless set by the caller): on a
 #: small machine OpenBLAS' threads contend and SciPy's SLSQP then runs several times slower, and
 #: erratically so, from one run to the next
@@ -75,6 +78,8 @@ def run_solve_case(name: str, repeat: int) -> dict:
     _, path, intervals, degree = SOLVE_CASES[name]
     solve_tasks = [t for t in load_scenario(path)["task"] if t["kind"] == "solve"]
     task = apply_overrides(solve_tasks[0], intervals=intervals, degree=degree)
+    if name == SAME_MESH_SOLVE_ONLY:
+        task.setdefault("solve", {})["resimulate"] = False
     runs = []
 
     def once() -> None:
@@ -259,7 +264,7 @@ def report_dymos(results: dict) -> None:
     d = results["dymos"]
     print(f"\nAgainst Dymos (its final time {d['final_time']:.4f} s, final Mach {d['final_mach']:.6f}):")
     print(f"{'ours':<46} {'final time':>12} {'vs Dymos':>10} {'Dymos time / ours':>18}")
-    for name in ("climb_15x3", "climb_20x3", "climb_80x3"):
+    for name in (SAME_MESH, SAME_MESH_SOLVE_ONLY, "climb_20x3", "climb_80x3"):
         if name not in results:
             continue
         r = results[name]
@@ -275,6 +280,13 @@ def report_dymos(results: dict) -> None:
             f"same mesh: final times {rel:.3%} apart (aim {AIM_FINAL_TIME:.1%}: "
             f"{'met' if rel <= AIM_FINAL_TIME else 'missed'}), {ratio:.1f}x faster "
             f"(aim {AIM_SPEED_RATIO:.0f}x: {'met' if ratio >= AIM_SPEED_RATIO else 'missed'})"
+        )
+    if SAME_MESH_SOLVE_ONLY in results:
+        ratio = d["seconds"] / results[SAME_MESH_SOLVE_ONLY]["seconds"]
+        print(
+            f"same mesh, like for like (transcription, build and IPOPT against Dymos' set-up and SLSQP, "
+            f"neither simulating): {ratio:.1f}x faster (aim {AIM_SPEED_RATIO:.0f}x: "
+            f"{'met' if ratio >= AIM_SPEED_RATIO else 'missed'})"
         )
     checks = results.get("dymos_free_control")
     if SAME_MESH in results and checks:
