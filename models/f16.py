@@ -81,6 +81,7 @@ Quirks reproduced or resolved (details in ``f16.json``):
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from importlib import resources
@@ -136,8 +137,14 @@ def _evaluate(fn, *args):
     """Apply a CasADi expression builder to symbols directly, or to numbers (returns a float)."""
     if _is_symbolic(*args):
         return fn(*args)
-    symbols = [ca.SX.sym(f"arg{i}") for i in range(len(args))]
-    return float(ca.Function("f16_helper", symbols, [fn(*symbols)])(*args))
+    return float(_numeric(fn, len(args))(*args))
+
+
+@functools.lru_cache(maxsize=64)
+def _numeric(fn, n_args: int) -> ca.Function:
+    """The builder as a CasADi Function of ``n_args`` numbers, built once per builder."""
+    symbols = [ca.SX.sym(f"arg{i}") for i in range(n_args)]
+    return ca.Function("f16_helper", symbols, [fn(*symbols)])
 
 
 # --- table interpolation in pure SX -----------------------------------------------------------

@@ -176,10 +176,14 @@ class Model(ABC):
             excess = excess + _outside(outputs[var.name], var)
         return excess
 
-    def envelope_violations(self, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> list[str]:
+    def envelope_violations(
+        self, x: np.ndarray, u: np.ndarray, p: np.ndarray, y: np.ndarray | None = None
+    ) -> list[str]:
         """Messages for every state, control or output outside the range where the model's data is
         valid (``Variable.valid_lower``/``valid_upper``). Empty inside the envelope."""
-        y = np.asarray(self.output_function(x, u, p)).reshape(-1)[: len(self.model_outputs)]
+        if y is None:
+            y = self.output_function(x, u, p)
+        y = np.asarray(y).reshape(-1)[: len(self.model_outputs)]
         messages = []
         for schema, values in ((self.states, x), (self.controls, u), (self.model_outputs, y)):
             for var, value in zip(schema, np.asarray(values).reshape(-1), strict=True):
@@ -192,15 +196,8 @@ class Model(ABC):
 
     def __getstate__(self) -> dict:
         # CasADi graphs and solvers are rebuilt on demand in the receiving process
-        drop = {
-            "_symbolic",
-            "dynamics",
-            "output_function",
-            "dynamics_and_outputs",
-            "_trim_problems",
-            "_trim_scan",
-        }
-        return {k: v for k, v in self.__dict__.items() if k not in drop}
+        drop = {"_symbolic", "dynamics", "output_function", "dynamics_and_outputs"}
+        return {k: v for k, v in self.__dict__.items() if k not in drop and not k.startswith("_trim_")}
 
     def summary(self) -> dict:
         return {"name": self.name, "description": self.description, "source": self.source}

@@ -421,14 +421,14 @@ def _guess(
         values = np.linspace(lo, hi, n_scan)
         U = np.repeat(u[:, None], n_scan, 1)
         U[controls.index(climb_control)] = values
-        X = np.column_stack([_settle_model_states(model, x, U[:, k], p) for k in range(n_scan)])
+        X = _settle_model_states(model, np.repeat(x[:, None], n_scan, 1), U, p)
         xdot = np.asarray(scan_dynamics(X, U, P))
         u[controls.index(climb_control)] = _first_root(values, xdot[ix("V")], default=values[n_scan // 3])
         x = _settle_model_states(model, x, u, p)
     return x, u, np.array([omega, gamma, q_pull, cond.roll_rate or 0.0])
 
 
-SCAN_POINTS = 30
+SCAN_POINTS = 16
 
 
 def _scan_functions(model: Model):
@@ -440,15 +440,34 @@ def _scan_functions(model: Model):
     return cached
 
 
+def _settle_function(model: Model) -> ca.Function | None:
+    """``(x, u) -> x`` with the model's own states (engine power) at their steady value for ``u``,
+    when the model says how (``steady_model_states``); built once per model."""
+    if "_trim_settle" not in model.__dict__:
+        settle = getattr(model, "steady_model_states", None)
+        function = None
+        if settle is not None:
+            x = ca.SX.sym("x", len(model.states))
+            u = ca.SX.sym("u", len(model.controls))
+            values = settle(model.states.symbols_by_index(x), model.controls.symbols_by_index(u))
+            x_out = ca.vertcat(*[values.get(n, x[i]) for i, n in enumerate(model.state_names)])
+            function = ca.Function("settle", [x, u], [x_out])
+        model.__dict__["_trim_settle"] = function
+    return model.__dict__["_trim_settle"]
+
+
 def _settle_model_states(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """Model states (engine power) at their steady value, when the model says how."""
-    settle = getattr(model, "steady_model_states", None)
+    """Model states at their steady value for the controls; columns of ``x``/``u`` are points."""
+    settle = _settle_function(model)
     if settle is None:
         return x
-    x = x.copy()
-    for name, value in settle(model.states.to_dict(x), model.controls.to_dict(u)).items():
-        x[model.states.index(name)] = value
-    return x
+    if x.ndim == 1:
+        return np.asarray(settle(x, u)).reshape(-1)
+    if x.shape[1] != SCAN_POINTS:
+        return np.asarray(settle.map(x.shape[1])(x, u))
+    if "_trim_settle_scan" not in model.__dict__:
+        model.__dict__["_trim_settle_scan"] = settle.map(SCAN_POINTS)
+    return np.asarray(model.__dict__["_trim_settle_scan"](x, u))
 
 
 def _first_root(grid: np.ndarray, values: np.ndarray, default: float) -> float:
@@ -622,7 +641,8 @@ def _trim_point(model, cond, problem, z, p, pars, stats, elapsed, lbx, ubx) -> T
     residuals = dict(zip(problem.constraint_names, map(float, residual_values), strict=True))
     max_residual = float(np.max(np.abs(residual_values))) if residual_values.size else 0.0
     status = stats.get("return_status", "unknown")
-    y = model.outputs.to_dict(model.output_function(x, u, p))
+    y_values = np.asarray(model.output_function(x, u, p)).reshape(-1)
+    y = model.outputs.to_dict(y_values)
     y["turn_rate"] = float(aux[0])
     units = {v.name: v.unit for s in (model.states, model.controls, model.outputs) for v in s}
     units["turn_rate"] = "rad/s"
@@ -633,7 +653,7 @@ def _trim_point(model, cond, problem, z, p, pars, stats, elapsed, lbx, ubx) -> T
         iterations=int(stats.get("iter_count", -1)), solve_time_s=elapsed,
         state=model.states.to_dict(x), controls=model.controls.to_dict(u),
         parameters=model.parameters.to_dict(p), outputs=y, residuals=residuals, max_residual=max_residual,
-        envelope=model.envelope_violations(x, u, p) if finite else [], units=units, _model=model,
+        envelope=model.envelope_violations(x, u, p, y_values) if finite else [], units=units, _model=model,
     )  # fmt: skip
     if not success:
         point.message = _failure_message(model, point, z, lbx, ubx, status, max_residual)

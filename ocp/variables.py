@@ -121,6 +121,10 @@ class Schema:
         """One scalar symbol per variable, named after it."""
         return {v.name: sym.sym(v.name) for v in self.variables}
 
+    def symbols_by_index(self, vector) -> dict:
+        """``{name: vector[i]}``: the entries of a symbolic (or numeric) vector by name."""
+        return {n: vector[i] for i, n in enumerate(self.names)}
+
     def vector(self, values: Mapping, sym=ca.SX):
         """Stack a dict of symbols or numbers in schema order as a CasADi column."""
         if not self.variables:
