@@ -76,6 +76,7 @@ def register_task(kind: str):
 
 def load_scenario(path: str | Path) -> dict:
     """Parse a scenario file; malformed TOML or a wrong shape raises ScenarioError."""
+    _register_optional_kinds()
     path = Path(path)
     if not path.exists():
         builtin = Path(__file__).resolve().parent.parent / "scenarios" / f"{path.stem}.toml"
@@ -277,7 +278,6 @@ def run_scenario(
     path: str | Path, out_dir: str | Path | None = None, progress: Callable[[str], None] | None = None
 ) -> list[TaskResult]:
     """Run every task of a scenario file; returns their results (failed tasks included)."""
-    _register_optional_kinds()
     data = load_scenario(path)
     out = Path(out_dir or data.get("output") or Path("out") / Path(data["_path"]).stem)
     try:
