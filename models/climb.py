@@ -399,18 +399,6 @@ class ClimbVehicle(Model):
             Variable("speed_of_sound", "m/s", "speed of sound", nominal=300.0),
         ]
 
-    @property
-    def states(self) -> Schema:
-        return self._states
-
-    @property
-    def controls(self) -> Schema:
-        return self._controls
-
-    @property
-    def model_outputs(self) -> Schema:
-        return self._outputs
-
     # --- tables -------------------------------------------------------------------------------
     def max_thrust(self, h, mach):
         """Full-throttle thrust (N) at geometric altitude ``h`` (m) and Mach number ``mach``."""

@@ -199,18 +199,6 @@ class RigidBodyAircraft(Model):
         return Schema("parameter", tuple(self.parameter_variables()))
 
     @property
-    def states(self) -> Schema:
-        return self._states
-
-    @property
-    def controls(self) -> Schema:
-        return self._controls
-
-    @property
-    def model_outputs(self) -> Schema:
-        return self._outputs
-
-    @property
     def rigid_body_state_names(self) -> list[str]:
         return [v.name for v in LAYOUTS[self.layout]]
 

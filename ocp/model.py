@@ -52,22 +52,23 @@ class Model(ABC):
     def parameter_schema_base(self) -> Schema:
         """Parameters with their published defaults (before user overrides)."""
 
+    # A subclass sets ``_states``, ``_controls`` and ``_outputs`` (Schemas) in its constructor.
     @property
-    @abstractmethod
-    def states(self) -> Schema: ...
+    def states(self) -> Schema:
+        return self._states
 
     @property
-    @abstractmethod
-    def controls(self) -> Schema: ...
+    def controls(self) -> Schema:
+        return self._controls
 
     @property
     def parameters(self) -> Schema:
         return self._parameters
 
     @property
-    @abstractmethod
     def model_outputs(self) -> Schema:
         """The model's own outputs (air data, load factors, ...)."""
+        return self._outputs
 
     @cached_property
     def outputs(self) -> Schema:
