@@ -39,6 +39,8 @@ _EXPORTS = {
     "Variable": "ocp.core.variables",
     "available_models": "ocp.core.registry",
     "codegen": "ocp.ccode.generate",
+    "export_fmu": "ocp.fmu.export",
+    "FmuResult": "ocp.fmu.export",
     "linearize": "ocp.linear.linearization",
     "load_compiled": "ocp.ccode.generate",
     "load_model": "ocp.core.registry",
@@ -53,6 +55,7 @@ __all__ = [
     "CodegenError",
     "CodegenResult",
     "CompiledModel",
+    "FmuResult",
     "InputError",
     "LinearModel",
     "Maneuver",
@@ -75,6 +78,7 @@ __all__ = [
     "Variable",
     "available_models",
     "codegen",
+    "export_fmu",
     "linearize",
     "load_compiled",
     "load_model",
@@ -114,6 +118,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from ocp.core.model import Model
     from ocp.core.registry import available_models, load_model
     from ocp.core.variables import Schema, Variable
+    from ocp.fmu.export import FmuResult, export_fmu
     from ocp.linear.linearization import LinearModel, linearize
     from ocp.linear.modes import ModalAnalysis, Mode
     from ocp.maneuvers.from_dict import maneuver_from_dict

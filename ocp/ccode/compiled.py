@@ -89,10 +89,13 @@ def compile_library(source: Path, library: Path, compiler: list[str] | None = No
     return library
 
 
-def check_library(model: Model, functions, library: Path, p_values: np.ndarray, center=None) -> dict:
+def check_library(
+    model: Model, functions, library: Path, p_values: np.ndarray, center=None, roles: tuple[str, ...] = ROLES
+) -> dict:
     """Compare every generated function in ``library`` with its CasADi Function at CHECK_POINTS random
     points around ``center`` (state, controls; default the model's defaults) and the parameters.
-    Raises CodegenError above CHECK_TOLERANCE; returns the largest error per function."""
+    Raises CodegenError above CHECK_TOLERANCE; returns the largest error per function (``roles``:
+    the functions to compare, default all of ROLES)."""
     rng = np.random.default_rng(20240601)
     x0, u0 = center if center is not None else (model.states.defaults, model.controls.defaults)
     n = CHECK_POINTS
@@ -102,7 +105,7 @@ def check_library(model: Model, functions, library: Path, p_values: np.ndarray, 
     DT = rng.uniform(1e-3, 0.05, size=(1, n))
     importer = ca.Importer(str(library), "dll")
     errors = {}
-    for role in ROLES:
+    for role in roles:
         f = functions[role]
         compiled = ca.external(f.name(), importer)
         args = (X, U, P, DT) if role == "rk4_step" else (X, U, P)

@@ -9,11 +9,13 @@ from ocp.core.units import parse_grid_values, parse_quantity
 from ocp.steady.condition import CONDITION_FIELDS, check_trimmable, cli_flag
 
 
-def add_condition_arguments(p, grid: bool = False) -> None:
+def add_condition_arguments(p, grid: bool = False, skip: tuple[str, ...] = ()) -> None:
     """The flags of ``ocp trim``; with ``grid`` each number may be a list ``a,b,c`` or a range
-    ``start:stop:count``."""
+    ``start:stop:count``. Fields named in ``skip`` get no flag (a command that has its own)."""
     hint = " (a list a,b,c or a range start:stop:count sweeps it)" if grid else ""
     for f in CONDITION_FIELDS:
+        if f.name in skip:
+            continue
         kind, help_text = f.metadata["kind"], f.metadata["help"]
         if kind == "number":
             p.add_argument(cli_flag(f), dest=f.name, help=help_text + hint)
@@ -36,6 +38,17 @@ def add_condition_arguments(p, grid: bool = False) -> None:
                 metavar=f.metadata["metavar"],
                 help=help_text,
             )
+
+
+def condition_given(args) -> bool:
+    """Whether any trim-condition flag was given on the command line."""
+    for f in CONDITION_FIELDS:
+        value = getattr(args, f.name, None)
+        if f.metadata["kind"] == "choice":
+            continue
+        if value not in (None, False, []):
+            return True
+    return False
 
 
 def condition_from_args(args, model, grid: bool = False) -> tuple[dict, dict]:

@@ -1,0 +1,436 @@
+/* The FMI 2.0 interface (Model Exchange and Co-Simulation) over the core in ocp_fmu_core.c.
+ * The FMI 2.0 types are declared here as the standard defines them, so that the FMU builds from
+ * its sources alone. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ocp_fmu_core.h"
+
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef void *fmi2FMUstate;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Integer;
+typedef int fmi2Boolean;
+typedef char fmi2Char;
+typedef const fmi2Char *fmi2String;
+typedef char fmi2Byte;
+#define fmi2True 1
+#define fmi2False 0
+
+typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
+typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
+typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
+
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
+typedef void (*fmi2CallbackFreeMemory)(void *);
+typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
+
+typedef struct {
+    fmi2CallbackLogger logger;
+    fmi2CallbackAllocateMemory allocateMemory;
+    fmi2CallbackFreeMemory freeMemory;
+    fmi2StepFinished stepFinished;
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+typedef struct {
+    fmi2Boolean newDiscreteStatesNeeded;
+    fmi2Boolean terminateSimulation;
+    fmi2Boolean nominalsOfContinuousStatesChanged;
+    fmi2Boolean valuesOfContinuousStatesChanged;
+    fmi2Boolean nextEventTimeDefined;
+    fmi2Real nextEventTime;
+} fmi2EventInfo;
+
+#if defined(_WIN32)
+#define FMI2_EXPORT __declspec(dllexport)
+#else
+#define FMI2_EXPORT __attribute__((visibility("default")))
+#endif
+
+typedef struct {
+    OcpInstance core;
+    fmi2CallbackFunctions callbacks;
+} Fmi2Instance;
+
+#define CORE(c) (&((Fmi2Instance *)(c))->core)
+#define ENTER(c, F, STATES)                                                                                  \
+    if ((c) == NULL) return fmi2Error;                                                                       \
+    ocp_trace(CORE(c), "%s", F);                                                                             \
+    if (!ocp_allowed(CORE(c), F, STATES)) return fmi2Error
+
+/* FMI 2.0 loggers read the message as a format string: a '%' is doubled */
+static void fmi2_log(OcpInstance *core, int status, const char *category, const char *message) {
+    Fmi2Instance *c = (Fmi2Instance *)core;
+    char escaped[1024];
+    size_t j = 0;
+    for (size_t i = 0; message[i] != '\0' && j + 2 < sizeof escaped; ++i) {
+        if (message[i] == '%') escaped[j++] = '%';
+        escaped[j++] = message[i];
+    }
+    escaped[j] = '\0';
+    if (c->callbacks.logger)
+        c->callbacks.logger(c->callbacks.componentEnvironment, core->name, (fmi2Status)status, category, escaped);
+}
+
+static fmi2Status not_supported(fmi2Component c, const char *function, const char *why) {
+    if (c == NULL) return fmi2Error;
+    return (fmi2Status)ocp_error(CORE(c), "%s: not supported: %s", function, why);
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+
+FMI2_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
+FMI2_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
+
+FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                                          fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                                          fmi2Boolean visible, fmi2Boolean loggingOn) {
+    (void)fmuResourceLocation;
+    (void)visible;
+    fmi2CallbackLogger logger = functions ? functions->logger : NULL;
+    fmi2ComponentEnvironment env = functions ? functions->componentEnvironment : NULL;
+    const char *name = instanceName ? instanceName : "";
+    if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
+        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: unknown fmuType %d", (int)fmuType);
+        return NULL;
+    }
+#if !OCP_HAS_MODEL_EXCHANGE
+    if (fmuType == fmi2ModelExchange) {
+        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: this FMU is co-simulation only");
+        return NULL;
+    }
+#endif
+#if !OCP_HAS_CO_SIMULATION
+    if (fmuType == fmi2CoSimulation) {
+        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: this FMU is model exchange only");
+        return NULL;
+    }
+#endif
+    if (fmuGUID == NULL || strcmp(fmuGUID, OCP_GUID) != 0) {
+        if (logger)
+            logger(env, name, fmi2Error, "logStatusError",
+                   "fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml (%s)", OCP_GUID);
+        return NULL;
+    }
+    Fmi2Instance *c;
+    if (functions && functions->allocateMemory) c = functions->allocateMemory(1, sizeof *c);
+    else c = calloc(1, sizeof *c);
+    if (c == NULL) {
+        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
+        return NULL;
+    }
+    if (functions) c->callbacks = *functions;
+    else memset(&c->callbacks, 0, sizeof c->callbacks);
+    ocp_setup(&c->core, name, fmuType == fmi2CoSimulation, fmi2_log, env);
+    c->core.log_calls = 0;
+    c->core.log_warnings = loggingOn ? 1 : 0;
+    return c;
+}
+
+FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) {
+    if (c == NULL) return;
+    Fmi2Instance *inst = (Fmi2Instance *)c;
+    if (inst->callbacks.freeMemory && inst->callbacks.allocateMemory) inst->callbacks.freeMemory(inst);
+    else free(inst);
+}
+
+FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                                           const fmi2String categories[]) {
+    if (c == NULL) return fmi2Error;
+    if (nCategories > 0 && categories == NULL)
+        return (fmi2Status)ocp_error(CORE(c), "fmi2SetDebugLogging: categories is NULL");
+    return (fmi2Status)ocp_set_logging(CORE(c), "fmi2SetDebugLogging", loggingOn, nCategories, categories);
+}
+
+FMI2_EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                                           fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    (void)toleranceDefined;
+    (void)tolerance;
+    ENTER(c, "fmi2SetupExperiment", OCP_INSTANTIATED);
+    OcpInstance *core = CORE(c);
+    if (!isfinite(startTime)) return (fmi2Status)ocp_error(core, "fmi2SetupExperiment: startTime is not finite");
+    if (stopTimeDefined && !(stopTime >= startTime))
+        return (fmi2Status)ocp_error(core, "fmi2SetupExperiment: stopTime %g is before startTime %g", stopTime,
+                                     startTime);
+    core->time = startTime;
+    core->stop_time_defined = stopTimeDefined ? 1 : 0;
+    core->stop_time = stopTime;
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    if (c == NULL) return fmi2Error;
+    return (fmi2Status)ocp_enter_initialization(CORE(c), "fmi2EnterInitializationMode");
+}
+
+FMI2_EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    if (c == NULL) return fmi2Error;
+    return (fmi2Status)ocp_exit_initialization(CORE(c), "fmi2ExitInitializationMode");
+}
+
+FMI2_EXPORT fmi2Status fmi2Terminate(fmi2Component c) {
+    ENTER(c, "fmi2Terminate", OCP_EVENT | OCP_CONTINUOUS | OCP_STEP_COMPLETE);
+    CORE(c)->state = OCP_TERMINATED;
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2Reset(fmi2Component c) {
+    if (c == NULL) return fmi2Error;
+    ocp_reset(CORE(c));
+    return fmi2OK;
+}
+
+#define GET_STATES (OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_STEP_COMPLETE | OCP_TERMINATED | OCP_ERRORED)
+
+FMI2_EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    ENTER(c, "fmi2GetReal", GET_STATES);
+    if (nvr > 0 && (vr == NULL || value == NULL))
+        return (fmi2Status)ocp_error(CORE(c), "fmi2GetReal: vr or value is NULL");
+    for (size_t i = 0; i < nvr; ++i) {
+        int status = ocp_get_real(CORE(c), "fmi2GetReal", vr[i], &value[i]);
+        if (status != OCP_OK) return (fmi2Status)status;
+    }
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                   const fmi2Real value[]) {
+    if (c == NULL) return fmi2Error;
+    ocp_trace(CORE(c), "fmi2SetReal");
+    if (nvr > 0 && (vr == NULL || value == NULL))
+        return (fmi2Status)ocp_error(CORE(c), "fmi2SetReal: vr or value is NULL");
+    for (size_t i = 0; i < nvr; ++i) {
+        int status = ocp_set_real(CORE(c), "fmi2SetReal", vr[i], value[i]);
+        if (status != OCP_OK) return (fmi2Status)status;
+    }
+    return fmi2OK;
+}
+
+#define NO_VARIABLES_OF_TYPE(NAME, TYPE, CONST)                                                              \
+    FMI2_EXPORT fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, CONST TYPE value[]) { \
+        (void)vr;                                                                                            \
+        (void)value;                                                                                         \
+        if (c == NULL) return fmi2Error;                                                                     \
+        if (nvr == 0) return fmi2OK;                                                                         \
+        return (fmi2Status)ocp_error(CORE(c), "%s: this model has only Real variables", #NAME);            \
+    }
+NO_VARIABLES_OF_TYPE(fmi2GetInteger, fmi2Integer, )
+NO_VARIABLES_OF_TYPE(fmi2GetBoolean, fmi2Boolean, )
+NO_VARIABLES_OF_TYPE(fmi2GetString, fmi2String, )
+NO_VARIABLES_OF_TYPE(fmi2SetInteger, fmi2Integer, const)
+NO_VARIABLES_OF_TYPE(fmi2SetBoolean, fmi2Boolean, const)
+NO_VARIABLES_OF_TYPE(fmi2SetString, fmi2String, const)
+
+FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s;
+    return not_supported(c, "fmi2GetFMUstate", "canGetAndSetFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
+    (void)s;
+    return not_supported(c, "fmi2SetFMUstate", "canGetAndSetFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
+    (void)s;
+    return not_supported(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
+    (void)s;
+    (void)n;
+    return not_supported(c, "fmi2SerializedFMUstateSize", "canSerializeFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
+    (void)s;
+    (void)b;
+    (void)n;
+    return not_supported(c, "fmi2SerializeFMUstate", "canSerializeFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
+    (void)b;
+    (void)n;
+    (void)s;
+    return not_supported(c, "fmi2DeSerializeFMUstate", "canSerializeFMUstate is false");
+}
+FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vu[], size_t nu,
+                                                    const fmi2ValueReference vk[], size_t nk,
+                                                    const fmi2Real dvk[], fmi2Real dvu[]) {
+    (void)vu;
+    (void)nu;
+    (void)vk;
+    (void)nk;
+    (void)dvk;
+    (void)dvu;
+    return not_supported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false");
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* Model Exchange */
+
+#define ME_ONLY(c, F)                                                                                        \
+    if ((c) == NULL) return fmi2Error;                                                                        \
+    if (CORE(c)->cosimulation) return (fmi2Status)ocp_error(CORE(c), "%s: a model-exchange function called on a co-simulation instance", F)
+
+FMI2_EXPORT fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    ME_ONLY(c, "fmi2EnterEventMode");
+    ENTER(c, "fmi2EnterEventMode", OCP_EVENT | OCP_CONTINUOUS);
+    CORE(c)->state = OCP_EVENT;
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    ME_ONLY(c, "fmi2NewDiscreteStates");
+    ENTER(c, "fmi2NewDiscreteStates", OCP_EVENT);
+    if (info == NULL) return (fmi2Status)ocp_error(CORE(c), "fmi2NewDiscreteStates: eventInfo is NULL");
+    memset(info, 0, sizeof *info);
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    ME_ONLY(c, "fmi2EnterContinuousTimeMode");
+    ENTER(c, "fmi2EnterContinuousTimeMode", OCP_EVENT);
+    CORE(c)->state = OCP_CONTINUOUS;
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                                   fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    ME_ONLY(c, "fmi2CompletedIntegratorStep");
+    ENTER(c, "fmi2CompletedIntegratorStep", OCP_CONTINUOUS);
+    if (enterEventMode) *enterEventMode = fmi2False;
+    if (terminateSimulation) *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    if (c == NULL) return fmi2Error;
+    ME_ONLY(c, "fmi2SetTime");
+    return (fmi2Status)ocp_set_time(CORE(c), "fmi2SetTime", time);
+}
+
+FMI2_EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    if (c == NULL) return fmi2Error;
+    ME_ONLY(c, "fmi2SetContinuousStates");
+    if (nx > 0 && x == NULL) return (fmi2Status)ocp_error(CORE(c), "fmi2SetContinuousStates: x is NULL");
+    return (fmi2Status)ocp_set_states(CORE(c), "fmi2SetContinuousStates", x, nx);
+}
+
+FMI2_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    ME_ONLY(c, "fmi2GetDerivatives");
+    ENTER(c, "fmi2GetDerivatives", OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
+    if (ocp_check_count(CORE(c), "fmi2GetDerivatives", nx, OCP_NX, "the derivative vector") != OCP_OK)
+        return fmi2Error;
+    if (nx > 0 && derivatives == NULL)
+        return (fmi2Status)ocp_error(CORE(c), "fmi2GetDerivatives: derivatives is NULL");
+    int status = ocp_derivatives(CORE(c));
+    if (status != OCP_OK) return (fmi2Status)status;
+    for (size_t i = 0; i < nx; ++i) derivatives[i] = CORE(c)->xdot[i];
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    (void)eventIndicators;
+    ENTER(c, "fmi2GetEventIndicators", OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
+    return (fmi2Status)ocp_check_count(CORE(c), "fmi2GetEventIndicators", ni, 0, "the event-indicator vector");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    ME_ONLY(c, "fmi2GetContinuousStates");
+    ENTER(c, "fmi2GetContinuousStates", OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
+    if (ocp_check_count(CORE(c), "fmi2GetContinuousStates", nx, OCP_NX, "the state vector") != OCP_OK)
+        return fmi2Error;
+    if (nx > 0 && x == NULL) return (fmi2Status)ocp_error(CORE(c), "fmi2GetContinuousStates: x is NULL");
+    for (size_t i = 0; i < nx; ++i) x[i] = CORE(c)->x[i];
+    return fmi2OK;
+}
+
+FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    ME_ONLY(c, "fmi2GetNominalsOfContinuousStates");
+    ENTER(c, "fmi2GetNominalsOfContinuousStates", OCP_ANY_STATE);
+    if (ocp_check_count(CORE(c), "fmi2GetNominalsOfContinuousStates", nx, OCP_NX, "the nominal vector") != OCP_OK)
+        return fmi2Error;
+    if (nx > 0 && x_nominal == NULL)
+        return (fmi2Status)ocp_error(CORE(c), "fmi2GetNominalsOfContinuousStates: x_nominal is NULL");
+    for (size_t i = 0; i < nx; ++i) x_nominal[i] = OCP_X_NOMINAL[i];
+    return fmi2OK;
+}
+
+/* ---------------------------------------------------------------------------------------------- */
+/* Co-Simulation */
+
+#define CS_ONLY(c, F)                                                                                        \
+    if ((c) == NULL) return fmi2Error;                                                                        \
+    if (!CORE(c)->cosimulation) return (fmi2Status)ocp_error(CORE(c), "%s: a co-simulation function called on a model-exchange instance", F)
+
+FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                                   const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr;
+    (void)order;
+    (void)value;
+    if (c == NULL) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    return not_supported(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs is false (inputs are held over a step)");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                                    const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr;
+    (void)order;
+    (void)value;
+    if (c == NULL) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    return not_supported(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0");
+}
+
+FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
+                                  fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (c == NULL) return fmi2Error;
+    ocp_trace(CORE(c), "fmi2DoStep");
+    CS_ONLY(c, "fmi2DoStep");
+    return (fmi2Status)ocp_do_step(CORE(c), "fmi2DoStep", currentCommunicationPoint, communicationStepSize);
+}
+
+FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
+    return not_supported(c, "fmi2CancelStep", "steps are never asynchronous");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s;
+    (void)value;
+    return not_supported(c, "fmi2GetStatus", "steps are never asynchronous");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    if (c == NULL) return fmi2Error;
+    if (s == fmi2LastSuccessfulTime && value != NULL) {
+        *value = CORE(c)->time;
+        return fmi2OK;
+    }
+    return not_supported(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is reported");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s;
+    (void)value;
+    return not_supported(c, "fmi2GetIntegerStatus", "no integer status");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    if (c == NULL) return fmi2Error;
+    if (s == fmi2Terminated && value != NULL) {
+        *value = fmi2False;
+        return fmi2OK;
+    }
+    return not_supported(c, "fmi2GetBooleanStatus", "only fmi2Terminated is reported");
+}
+
+FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s;
+    (void)value;
+    return not_supported(c, "fmi2GetStringStatus", "no string status");
+}
