@@ -5,6 +5,7 @@ and leaves an existing one as it was, and the command's bad inputs are one-line 
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import json
 import subprocess
@@ -343,3 +344,32 @@ def test_euler_singularity_is_an_error_as_in_simulate(library):
     with pytest.raises(ocp.InputError, match="singularity"):
         ocp.simulate(model, 1.0, state={"theta": np.radians(89.5)})
     fmi.free(c)
+
+
+def test_interrupt_during_compilation_stops_the_compiler_and_writes_nothing(tmp_path):
+    """Ctrl-C while the compiler runs: exit status 130, no FMU and no temporary folder left, and
+    the compiler (driver and cc1) killed rather than left running."""
+    import signal
+    import time
+
+    psutil = pytest.importorskip("psutil")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "ocp", "codegen", "f16", "--fmu", "--out", "f16.fmu"],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    compilers = []
+    deadline = time.monotonic() + 60
+    while not compilers and time.monotonic() < deadline and process.poll() is None:
+        with contextlib.suppress(psutil.Error):
+            compilers = [p for p in psutil.Process(process.pid).children(recursive=True) if "cc" in p.name()]
+        time.sleep(0.05)
+    assert compilers, "the compiler never started"
+    time.sleep(0.3)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+    time.sleep(0.5)
+    for p in compilers:
+        assert not p.is_running() or p.status() == psutil.STATUS_ZOMBIE

@@ -4,11 +4,13 @@
 from __future__ import annotations
 
 import atexit
+import contextlib
 import json
 import math
 import os
 import shlex
 import shutil
+import signal
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
@@ -74,19 +76,40 @@ def compile_library(source: Path, library: Path, compiler: list[str] | None = No
     source, library = Path(source).resolve(), Path(library).resolve()
     command = [*compiler, "-O3", "-fPIC", "-shared", *shlex.split(os.environ.get("CFLAGS", ""))]
     command += ["-o", str(library), str(source), "-lm"]
+    run_compiler(command, source.parent, library, source.name)
+    return library
+
+
+def run_compiler(command: list[str], cwd: Path, output: Path, what: str) -> None:
+    """Run a compiler command that should produce ``output``; CodegenError naming ``what`` when it
+    cannot run or fails. The compiler runs in a process group of its own, which is killed as a
+    whole (the driver and cc1 alike) when the caller is interrupted."""
     try:
-        done = subprocess.run(command, capture_output=True, text=True, cwd=source.parent)
+        process = subprocess.Popen(
+            command,
+            cwd=cwd,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
     except OSError as exc:
         raise CodegenError(
-            f"C compiler '{compiler[0]}' could not run: {exc.strerror}; {INSTALL_HINT}"
+            f"C compiler '{command[0]}' could not run: {exc.strerror}; {INSTALL_HINT}"
         ) from None
-    if done.returncode != 0 or not library.exists():
-        detail = (done.stderr or done.stdout).strip().splitlines()[-3:]
+    try:
+        stdout, stderr = process.communicate()
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.killpg(process.pid, signal.SIGKILL)
+        process.wait()
+        raise
+    if process.returncode != 0 or not Path(output).exists():
+        detail = (stderr or stdout).strip().splitlines()[-3:]
         raise CodegenError(
-            f"C compiler '{' '.join(compiler)}' failed on {source.name} (exit {done.returncode})"
+            f"C compiler '{' '.join(command[:1])}' failed on {what} (exit {process.returncode})"
             + (": " + " | ".join(detail) if detail else "")
         )
-    return library
 
 
 def check_library(

@@ -15,7 +15,8 @@ import numpy as np
 from ocp.core.model import Model
 
 CORE_FILES = ("ocp_fmu_core.h", "ocp_fmu_core.c")
-INTERFACE_FILE = {2: "ocp_fmi2.c", 3: "ocp_fmi3.c"}
+INTERFACE_FILES = {v: (f"ocp_fmi{v}.h", f"ocp_fmi{v}.c", f"ocp_fmi{v}_optional.c") for v in (2, 3)}
+"""The FMI interface files of each version: its types, its functions, the functions it does not offer."""
 
 
 def template(name: str) -> str:

@@ -13,6 +13,7 @@ import hashlib
 import math
 import os
 import platform
+import shlex
 import shutil
 import tempfile
 import time
@@ -23,7 +24,7 @@ from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
 
-from ocp.ccode.compiled import check_library, find_compiler
+from ocp.ccode.compiled import check_library, find_compiler, run_compiler
 from ocp.ccode.functions import build_functions, write_sources
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.text import c_identifier
@@ -32,7 +33,7 @@ from ocp.core.files import atomic_path, check_writable
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
-from ocp.fmu.csource import CORE_FILES, INTERFACE_FILE, build_description, model_header, template
+from ocp.fmu.csource import CORE_FILES, INTERFACE_FILES, build_description, model_header, template
 from ocp.fmu.description import fmu_variables, model_description
 
 FMI_VERSIONS = (2, 3)
@@ -150,8 +151,9 @@ def export_fmu(
         src = work / "sources"
         src.mkdir()
         write_sources(src, c_name, functions)
-        sources = [f"{c_name}.c", "ocp_fmu_core.c", INTERFACE_FILE[fmi_version]]
-        for name in (*CORE_FILES, INTERFACE_FILE[fmi_version]):
+        templates = (*CORE_FILES, *INTERFACE_FILES[fmi_version])
+        sources = [f"{c_name}.c", *(name for name in templates if name.endswith(".c"))]
+        for name in templates:
             (src / name).write_text(template(name), encoding="utf-8")
         guid = _guid(src, variables, fmi_version, kinds, dt)
         (src / "ocp_fmu_model.h").write_text(
@@ -245,20 +247,9 @@ def _suffix() -> str:
 
 
 def _compile(compiler: list[str], sources: list[Path], binary: Path) -> None:
-    import shlex
-    import subprocess
-
     command = [*compiler, "-O2", "-fPIC", "-shared", *shlex.split(os.environ.get("CFLAGS", ""))]
     command += ["-o", str(binary), *map(str, sources), "-lm"]
-    try:
-        done = subprocess.run(command, capture_output=True, text=True, cwd=sources[0].parent)
-    except OSError as exc:
-        raise CodegenError(f"C compiler '{compiler[0]}' could not run: {exc.strerror}") from None
-    if done.returncode != 0 or not binary.exists():
-        detail = " | ".join((done.stderr or done.stdout).strip().splitlines()[-3:])
-        raise CodegenError(
-            f"C compiler '{' '.join(compiler)}' failed on the FMU sources (exit {done.returncode}): {detail}"
-        )
+    run_compiler(command, sources[0].parent, binary, "the FMU sources")
 
 
 def _guid(src: Path, variables, fmi_version: int, kinds, dt: float) -> str:

@@ -1,67 +1,10 @@
 /* The FMI 2.0 interface (Model Exchange and Co-Simulation) over the core in ocp_fmu_core.c.
- * The FMI 2.0 types are declared here as the standard defines them, so that the FMU builds from
- * its sources alone. */
+ * Types: ocp_fmi2.h; the functions this FMU does not offer: ocp_fmi2_optional.c. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "ocp_fmu_core.h"
-
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef void *fmi2FMUstate;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef char fmi2Char;
-typedef const fmi2Char *fmi2String;
-typedef char fmi2Byte;
-#define fmi2True 1
-#define fmi2False 0
-
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef enum { fmi2DoStepStatus, fmi2PendingStatus, fmi2LastSuccessfulTime, fmi2Terminated } fmi2StatusKind;
-
-typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef void *(*fmi2CallbackAllocateMemory)(size_t, size_t);
-typedef void (*fmi2CallbackFreeMemory)(void *);
-typedef void (*fmi2StepFinished)(fmi2ComponentEnvironment, fmi2Status);
-
-typedef struct {
-    fmi2CallbackLogger logger;
-    fmi2CallbackAllocateMemory allocateMemory;
-    fmi2CallbackFreeMemory freeMemory;
-    fmi2StepFinished stepFinished;
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
-
-typedef struct {
-    fmi2Boolean newDiscreteStatesNeeded;
-    fmi2Boolean terminateSimulation;
-    fmi2Boolean nominalsOfContinuousStatesChanged;
-    fmi2Boolean valuesOfContinuousStatesChanged;
-    fmi2Boolean nextEventTimeDefined;
-    fmi2Real nextEventTime;
-} fmi2EventInfo;
-
-#if defined(_WIN32)
-#define FMI2_EXPORT __declspec(dllexport)
-#else
-#define FMI2_EXPORT __attribute__((visibility("default")))
-#endif
-
-typedef struct {
-    OcpInstance core;
-    fmi2CallbackFunctions callbacks;
-} Fmi2Instance;
-
-#define CORE(c) (&((Fmi2Instance *)(c))->core)
-#define ENTER(c, F, STATES)                                                                                  \
-    if ((c) == NULL) return fmi2Error;                                                                       \
-    ocp_trace(CORE(c), "%s", F);                                                                             \
-    if (!ocp_allowed(CORE(c), F, STATES)) return fmi2Error
+#include "ocp_fmi2.h"
 
 /* FMI 2.0 loggers read the message as a format string: a '%' is doubled */
 static void fmi2_log(OcpInstance *core, int status, const char *category, const char *message) {
@@ -77,7 +20,7 @@ static void fmi2_log(OcpInstance *core, int status, const char *category, const 
         c->callbacks.logger(c->callbacks.componentEnvironment, core->name, (fmi2Status)status, category, escaped);
 }
 
-static fmi2Status not_supported(fmi2Component c, const char *function, const char *why) {
+fmi2Status ocp_fmi2_not_supported(void *c, const char *function, const char *why) {
     if (c == NULL) return fmi2Error;
     return (fmi2Status)ocp_error(CORE(c), "%s: not supported: %s", function, why);
 }
@@ -211,68 +154,8 @@ FMI2_EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[
     return fmi2OK;
 }
 
-#define NO_VARIABLES_OF_TYPE(NAME, TYPE, CONST)                                                              \
-    FMI2_EXPORT fmi2Status NAME(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, CONST TYPE value[]) { \
-        (void)vr;                                                                                            \
-        (void)value;                                                                                         \
-        if (c == NULL) return fmi2Error;                                                                     \
-        if (nvr == 0) return fmi2OK;                                                                         \
-        return (fmi2Status)ocp_error(CORE(c), "%s: this model has only Real variables", #NAME);            \
-    }
-NO_VARIABLES_OF_TYPE(fmi2GetInteger, fmi2Integer, )
-NO_VARIABLES_OF_TYPE(fmi2GetBoolean, fmi2Boolean, )
-NO_VARIABLES_OF_TYPE(fmi2GetString, fmi2String, )
-NO_VARIABLES_OF_TYPE(fmi2SetInteger, fmi2Integer, const)
-NO_VARIABLES_OF_TYPE(fmi2SetBoolean, fmi2Boolean, const)
-NO_VARIABLES_OF_TYPE(fmi2SetString, fmi2String, const)
-
-FMI2_EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s;
-    return not_supported(c, "fmi2GetFMUstate", "canGetAndSetFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) {
-    (void)s;
-    return not_supported(c, "fmi2SetFMUstate", "canGetAndSetFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) {
-    (void)s;
-    return not_supported(c, "fmi2FreeFMUstate", "canGetAndSetFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
-    (void)s;
-    (void)n;
-    return not_supported(c, "fmi2SerializedFMUstateSize", "canSerializeFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
-    (void)s;
-    (void)b;
-    (void)n;
-    return not_supported(c, "fmi2SerializeFMUstate", "canSerializeFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
-    (void)b;
-    (void)n;
-    (void)s;
-    return not_supported(c, "fmi2DeSerializeFMUstate", "canSerializeFMUstate is false");
-}
-FMI2_EXPORT fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vu[], size_t nu,
-                                                    const fmi2ValueReference vk[], size_t nk,
-                                                    const fmi2Real dvk[], fmi2Real dvu[]) {
-    (void)vu;
-    (void)nu;
-    (void)vk;
-    (void)nk;
-    (void)dvk;
-    (void)dvu;
-    return not_supported(c, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false");
-}
-
 /* ---------------------------------------------------------------------------------------------- */
 /* Model Exchange */
-
-#define ME_ONLY(c, F)                                                                                        \
-    if ((c) == NULL) return fmi2Error;                                                                        \
-    if (CORE(c)->cosimulation) return (fmi2Status)ocp_error(CORE(c), "%s: a model-exchange function called on a co-simulation instance", F)
 
 FMI2_EXPORT fmi2Status fmi2EnterEventMode(fmi2Component c) {
     ME_ONLY(c, "fmi2EnterEventMode");
@@ -362,30 +245,6 @@ FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Re
 /* ---------------------------------------------------------------------------------------------- */
 /* Co-Simulation */
 
-#define CS_ONLY(c, F)                                                                                        \
-    if ((c) == NULL) return fmi2Error;                                                                        \
-    if (!CORE(c)->cosimulation) return (fmi2Status)ocp_error(CORE(c), "%s: a co-simulation function called on a model-exchange instance", F)
-
-FMI2_EXPORT fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                                   const fmi2Integer order[], const fmi2Real value[]) {
-    (void)vr;
-    (void)order;
-    (void)value;
-    if (c == NULL) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    return not_supported(c, "fmi2SetRealInputDerivatives", "canInterpolateInputs is false (inputs are held over a step)");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                                    const fmi2Integer order[], fmi2Real value[]) {
-    (void)vr;
-    (void)order;
-    (void)value;
-    if (c == NULL) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    return not_supported(c, "fmi2GetRealOutputDerivatives", "maxOutputDerivativeOrder is 0");
-}
-
 FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                                   fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     (void)noSetFMUStatePriorToCurrentPoint;
@@ -393,44 +252,4 @@ FMI2_EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
     ocp_trace(CORE(c), "fmi2DoStep");
     CS_ONLY(c, "fmi2DoStep");
     return (fmi2Status)ocp_do_step(CORE(c), "fmi2DoStep", currentCommunicationPoint, communicationStepSize);
-}
-
-FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
-    return not_supported(c, "fmi2CancelStep", "steps are never asynchronous");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    (void)s;
-    (void)value;
-    return not_supported(c, "fmi2GetStatus", "steps are never asynchronous");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    if (c == NULL) return fmi2Error;
-    if (s == fmi2LastSuccessfulTime && value != NULL) {
-        *value = CORE(c)->time;
-        return fmi2OK;
-    }
-    return not_supported(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is reported");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    (void)s;
-    (void)value;
-    return not_supported(c, "fmi2GetIntegerStatus", "no integer status");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    if (c == NULL) return fmi2Error;
-    if (s == fmi2Terminated && value != NULL) {
-        *value = fmi2False;
-        return fmi2OK;
-    }
-    return not_supported(c, "fmi2GetBooleanStatus", "only fmi2Terminated is reported");
-}
-
-FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    (void)s;
-    (void)value;
-    return not_supported(c, "fmi2GetStringStatus", "no string status");
 }
