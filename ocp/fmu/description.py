@@ -71,11 +71,14 @@ def fmu_variables(model: Model, x0: np.ndarray, u0: np.ndarray, p0: np.ndarray) 
     for i, v in enumerate(model.parameters.variables):
         out.append(
             FmuVariable(unique(v.name, "parameter"), base + i, "parameter", fmi_unit(v.unit), v.description,
-                        float(p0[i]), v.lower, v.upper)
+                        float(p0[i]), v.lower, v.upper, v.nominal)
         )  # fmt: skip
     base += len(model.parameters)
     for i, v in enumerate(model.outputs.variables):
-        out.append(FmuVariable(unique(v.name, "output"), base + i, "output", fmi_unit(v.unit), v.description))
+        out.append(
+            FmuVariable(unique(v.name, "output"), base + i, "output", fmi_unit(v.unit), v.description,
+                        nominal=v.nominal)
+        )  # fmt: skip
     return out
 
 
