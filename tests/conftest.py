@@ -1,4 +1,4 @@
-"""Shared fixtures: a force-free rigid body for physics invariants.
+"""Shared fixtures: a force-free rigid body for physics invariants; a cache folder of the session.
 
 The tests run against the installed ``ocp`` (``pip install .`` or ``pip install -e .``): the
 repository's ``models/`` and ``scenarios/`` folders are the packages ``ocp.models`` and
@@ -16,6 +16,13 @@ from pathlib import Path
 
 _ROOT = Path(__file__).resolve().parent.parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _ROOT]
+
+# The compiled trims of this session live in a folder of its own (inherited by the commands the
+# tests start), not in the user's cache.
+if "OCP_CACHE_DIR" not in os.environ:
+    import tempfile
+
+    os.environ["OCP_CACHE_DIR"] = tempfile.mkdtemp(prefix="ocp-test-cache-")
 
 # ruff: noqa: E402
 import casadi as ca

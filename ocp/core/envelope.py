@@ -125,7 +125,7 @@ def _ranges(model):
             np.abs(np.nan_to_num(lo, posinf=0, neginf=0)), np.abs(np.nan_to_num(hi, posinf=0, neginf=0))
         )
         slack = SLACK * np.maximum(size, [abs(v.nominal) for _, v in entries])
-        return entries, lo, hi, slack
+        return entries, lo, hi, slack, lo - slack, hi + slack, len(model.model_outputs)
 
     return cached(model, "envelope_ranges", build)
 
@@ -137,13 +137,14 @@ def envelope_violations(
     (x, u, p); empty inside the envelope. Non-finite values count as outside."""
     if y is None:
         y = model.output_function(x, u, p)
-    y = np.asarray(y, dtype=float).reshape(-1)[: len(model.model_outputs)]
+    entries, lo, hi, _, lower, upper, n_outputs = _ranges(model)
+    y = np.asarray(y, dtype=float).reshape(-1)[:n_outputs]
     values = np.concatenate(
         [np.asarray(x, dtype=float).reshape(-1), np.asarray(u, dtype=float).reshape(-1), y]
     )
-    entries, lo, hi, slack = _ranges(model)
-    with np.errstate(invalid="ignore"):
-        bad = ~np.isfinite(values) | (values < lo - slack) | (values > hi + slack)
+    bad = ~(np.isfinite(values) & (values >= lower) & (values <= upper))
+    if not bad.any():
+        return []
     return [
         EnvelopeViolation(
             entries[i][1].name, entries[i][0], float(values[i]), entries[i][1].unit, lo[i], hi[i]

@@ -36,6 +36,9 @@ class BufferedFunction:
 
     def __call__(self, *arrays) -> tuple[np.ndarray, ...]:
         for target, value in zip(self.inputs, arrays, strict=True):
-            target[:] = np.ravel(value, order="F")
+            if type(value) is np.ndarray and value.ndim == 1:
+                target[:] = value  # the common case, without a ravel
+            else:
+                target[:] = np.ravel(value, order="F")
         self._evaluate()
         return tuple(self.outputs)

@@ -19,7 +19,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
-from ocp.core.cache import CACHE_ATTRIBUTE
+from ocp.core.cache import CACHE_ATTRIBUTE, cached
 from ocp.core.envelope import ENVELOPE_EXCESS, EnvelopeViolation, envelope_excess, envelope_violations
 from ocp.core.errors import ModelError, UnknownNameError, UnknownParameterError
 from ocp.core.limits import PLAUSIBLE_FACTOR
@@ -300,6 +300,11 @@ class Model(metaclass=_ModelMeta):
         return self.controls.to_array(controls, defaults)
 
     def parameter_array(self, parameters: Mapping[str, float] | np.ndarray | None = None) -> np.ndarray:
+        if parameters is None or (isinstance(parameters, Mapping) and not parameters):
+            return cached(self, "default_parameters", lambda: self._checked_parameters(None)).copy()
+        return self._checked_parameters(parameters)
+
+    def _checked_parameters(self, parameters) -> np.ndarray:
         values = self.parameters.to_array(parameters)
         self._check_parameter_ranges(self.parameters, values)
         return values
@@ -321,9 +326,13 @@ class Model(metaclass=_ModelMeta):
 
     @property
     def units(self) -> dict[str, str]:
-        """``{name: unit}`` of every state, control, parameter and output."""
-        schemas = (self.states, self.controls, self.parameters, self.outputs)
-        return {v.name: v.unit for schema in schemas for v in schema}
+        """``{name: unit}`` of every state, control, parameter and output (a new dict each time)."""
+
+        def build():
+            schemas = (self.states, self.controls, self.parameters, self.outputs)
+            return {v.name: v.unit for schema in schemas for v in schema}
+
+        return dict(cached(self, "units", build))
 
     def evaluate_outputs(
         self,

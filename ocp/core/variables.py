@@ -73,6 +73,7 @@ class Schema:
                 f"({', '.join(names)})"
             )
         object.__setattr__(self, "_index", {n: i for i, n in enumerate(names)})
+        object.__setattr__(self, "_names", tuple(names))
 
     # --- basic access -------------------------------------------------------------------------
     def __len__(self) -> int:
@@ -92,7 +93,7 @@ class Schema:
 
     @property
     def names(self) -> list[str]:
-        return [v.name for v in self.variables]
+        return list(self._names)
 
     @property
     def units(self) -> list[str]:
@@ -239,7 +240,9 @@ class Schema:
     def to_dict(self, array) -> dict[str, float]:
         """Array (or CasADi DM) in schema order to ``{name: float}``."""
         arr = np.asarray(array, dtype=float).reshape(-1)
-        return {n: float(a) for n, a in zip(self.names, arr, strict=True)}
+        if arr.size != len(self._names):
+            raise ValueError(f"{self.kind} array has {arr.size} entries, expected {len(self._names)}")
+        return dict(zip(self._names, arr.tolist(), strict=True))
 
     def describe(self) -> list[dict]:
         """Rows for tables and JSON: name, unit, description, bounds."""

@@ -178,6 +178,8 @@ class RigidBodyAircraft(Model):
         if self.layout != "wind":
             return None
         theta = np.asarray(X, dtype=float)[self.states.index("theta")].reshape(-1)
+        if theta.size == 1 and abs(math.cos(theta[0])) > math.sin(EULER_MARGIN):
+            return None  # one state, clear of the singularity (the common case, without array work)
         near = np.flatnonzero(~(np.abs(np.cos(theta)) > math.sin(EULER_MARGIN)))
         if near.size == 0:
             return None

@@ -6,7 +6,9 @@ side by side: one evaluation of the mapped residual-and-Jacobian function per it
 block of points, and one stacked linear solve, instead of one call per point. Each point still
 follows exactly its own iteration (its own step, its own halvings, its own stop), so its answer is
 the one :func:`ocp.steady.solver.solve_condition` gives alone; points that do not converge, or
-whose condition is not square, go on to the IPOPT NLP one by one, as a single trim would.
+whose condition is not square, go on to the IPOPT NLP one by one, as a single trim would. Points
+the compiled trim (:mod:`ocp.steady.compiled_trim`) covers are solved by it first, as a single
+trim would be.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ from ocp.core.cache import cached
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
+from ocp.steady.compiled_trim import prepare_for_many
 from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
 from ocp.steady.result import TrimPoint
-from ocp.steady.solver import finish, prepare
+from ocp.steady.solver import compiled_point, finish, prepare
 
 BLOCK = 32  # points per mapped evaluation
 
@@ -39,6 +42,8 @@ def solve_conditions(
     message); ``stop()`` returning True ends the work early. Points are appended to ``out`` (a new
     list by default) as each finishes, so an interrupt leaves the caller every finished point."""
     out = [] if out is None else out
+    if len(conditions) > 1:
+        prepare_for_many(model)  # many points: build the compiled trim now if it is not cached
     for start in range(0, len(conditions), BLOCK):
         if stop is not None and stop():
             break
@@ -47,6 +52,16 @@ def solve_conditions(
 
 
 def _block(model: Model, conditions, out: list) -> None:
+    """Trim a block of conditions, appending each TrimPoint to ``out`` in order: those the compiled
+    trim covers and solves one by one, the others by batched Newton, then IPOPT."""
+    fast = [compiled_point(model, cond) for cond in conditions]
+    rest = [cond for cond, point in zip(conditions, fast, strict=True) if point is None]
+    solved = iter(_python_block(model, rest) if rest else [])
+    out.extend(point if point is not None else next(solved) for point in fast)
+
+
+def _python_block(model: Model, conditions) -> list[TrimPoint]:
+    out: list[TrimPoint] = []
     prepared = [prepare(model, cond) for cond in conditions]
     newton: list = [None] * len(prepared)
     groups: dict = {}
@@ -61,6 +76,7 @@ def _block(model: Model, conditions, out: list) -> None:
             out.append(pr.invalid_point(model) if pr.invalid else finish(model, pr, result))
         except TrimError as exc:
             out.append(exc.trim_point)
+    return out
 
 
 def _newton_block(prepared: list) -> list[tuple]:

@@ -279,7 +279,7 @@ def _check_fixed_controls(model: Model, fixed: dict[str, float], enforce_limits:
 
 
 def _checked_table(model: Model, f, value) -> tuple:
-    if value is None:
+    if value is None or (isinstance(value, tuple | dict) and not value):
         return ()
     if isinstance(value, tuple):
         value = dict(value)

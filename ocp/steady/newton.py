@@ -28,13 +28,14 @@ def _evaluator(problem) -> BufferedFunction:
     )
 
 
-def newton_solve(problem, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pars: np.ndarray):
+def newton_solve(problem, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pars: np.ndarray, evaluate=None):
     """``(z, iterations, converged, seconds)`` in scaled variables: Newton from ``z0`` with the
     unknowns where ``lbx == ubx`` held; ``converged`` only when the residual reached ``TARGET``
-    and ``z`` lies strictly inside the bounds."""
+    and ``z`` lies strictly inside the bounds. ``evaluate(z, pars) -> (g, J)`` replaces the
+    problem's ``newton_function`` (the compiled one of :mod:`ocp.steady.compiled_trim`)."""
     start = time.perf_counter()
     free = lbx != ubx
-    evaluate = _evaluator(problem)
+    evaluate = evaluate or _evaluator(problem)
     z = z0.copy()
     g, J = evaluate(z, pars)
     norm = float(np.max(np.abs(g))) if g.size else 0.0

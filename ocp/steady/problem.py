@@ -34,6 +34,8 @@ from ocp.core.limits import TRIM_WALL_TIME_S
 from ocp.core.model import Model
 from ocp.steady.condition import TrimCondition
 
+RESIDUAL_TOLERANCE = 1e-8  # largest steady residual (SI: m/s^2, rad/s^2, rad/s, ...) called a trim
+
 AUX = ("omega", "gamma", "pitch_rate", "roll_rate")
 DYNAMIC_STATES = ("V", "alpha", "beta", "p", "q", "r")
 IPOPT_OPTIONS = {

@@ -44,6 +44,9 @@ class TrimPoint:
     verification: dict | None = None
     units: dict[str, str] = field(default_factory=dict)
     method: str = "ipopt"  # "newton" or "ipopt": the path that solved it (ocp.steady.newton); "none" if no solver started
+    compiled: bool = (
+        False  # solved by the compiled Newton (ocp.steady.compiled_trim); it counts no iterations
+    )
     _model: Model | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -74,6 +77,7 @@ class TrimPoint:
             "success": self.success,
             "status": self.status,
             "method": self.method,
+            "compiled": self.compiled,
             "iterations": self.iterations,
             "solve_time_s": self.solve_time_s,
             "state": self.state,
@@ -146,7 +150,8 @@ class TrimPoint:
         lines = [self.envelope_warning] if self.envelope_warning else []
         lines += [
             f"{self.model} trim ({self.condition.kind}): {'success' if self.success else 'FAILED'}"
-            f" — {self.status} ({self.method}), {self.iterations} iterations, {self.solve_time_s * 1e3:.3g} ms,"
+            f" — {self.status} ({self.method}{', compiled' if self.compiled else ''}), "
+            f"{self.iterations} iterations, {self.solve_time_s * 1e3:.3g} ms,"
             f" max residual {self.max_residual:.2e}"
         ]
         if self.message:

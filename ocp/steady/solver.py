@@ -18,13 +18,13 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
 from ocp.steady.newton import newton_solve
-from ocp.steady.problem import Structure, bounds, problem_for
+from ocp.steady.problem import RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 from ocp.steady.result import TrimPoint
 
-RESIDUAL_TOLERANCE = 1e-8  # largest steady residual (SI: m/s^2, rad/s^2, rad/s, ...) called a trim
 #: largest scaled residual at the starting point that IPOPT is given: beyond it the squares IPOPT
 #: forms overflow (its step computation can then loop without end), so the trim fails at once
 START_RESIDUAL_LIMIT = 1e150
@@ -84,6 +84,10 @@ def solve_condition(
 ) -> TrimPoint:
     """Solve a validated :class:`TrimCondition` (optionally warm-started from ``guess``) by Newton
     (square systems) or IPOPT; see :func:`trim` for ``method``."""
+    if method != "ipopt" and guess is None:
+        point = compiled_point(model, cond)
+        if point is not None:
+            return point
     prepared = prepare(model, cond, guess)
     if prepared.invalid:
         return prepared.invalid_point(model)
@@ -138,8 +142,9 @@ class Prepared:
         )
 
 
-def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -> Prepared:
-    """The NLP, start and bounds of a condition (see :class:`Prepared`)."""
+def _setup(model: Model, cond: TrimCondition):
+    """What a condition fixes and frees: (fixed controls, the climb control if free, the NLP, the
+    parameters, bounds, NLP parameters)."""
     trim_controls = list(model.default_trim_controls)
     fixed = dict(cond.fix)
     climb_control = model.climb_control
@@ -159,14 +164,21 @@ def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -
         rotation = "euler"
     p = model.parameter_array(dict(cond.parameters))
     lbx, ubx = bounds(model, cond, fixed)
-    nx, nu = len(model.states), len(model.controls)
+    nx = len(model.states)
     n_free = int(np.sum(lbx != ubx))
     n_constraints = 6 + (nx - 12) + 3 + 1 + int(coordinated) + int(cond.load_factor is not None)
     structure = Structure(
         rotation, coordinated, cond.load_factor is not None, regularize=n_free > n_constraints
     )
     problem = problem_for(model, structure)
+    pars = np.concatenate([p, [cond.load_factor or 1.0]])
+    return fixed, climb_control if climb_control in free_controls else None, problem, p, lbx, ubx, pars
 
+
+def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -> Prepared:
+    """The NLP, start and bounds of a condition (see :class:`Prepared`)."""
+    fixed, climb_control, problem, p, lbx, ubx, pars = _setup(model, cond)
+    nx, nu = len(model.states), len(model.controls)
     if guess is not None and guess.model == model.name:
         x0 = model.states.to_array(guess.state)
         u0 = model.controls.to_array(guess.controls)
@@ -179,11 +191,8 @@ def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -
         z_guess[fixed_now] = lbx[fixed_now]
         x0, u0, aux0 = z_guess[:nx], z_guess[nx : nx + nu], z_guess[nx + nu :]
     else:
-        x0, u0, aux0 = initial_guess(
-            model, cond, fixed, p, climb_control if climb_control in free_controls else None
-        )
+        x0, u0, aux0 = initial_guess(model, cond, fixed, p, climb_control)
     z0 = np.clip(np.concatenate([x0, u0, aux0]), lbx, ubx)
-    pars = np.concatenate([p, [cond.load_factor or 1.0]])
     with np.errstate(all="ignore"):
         g0 = _buffered(problem, "residuals", problem.residual_function)(z0 / problem.scale, pars)[0]
         g0 = g0 / problem.constraint_scales
@@ -217,7 +226,57 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
 SOLVED = ("Solve_Succeeded", "Newton_Converged")
 
 
-def _trim_point(model, prepared: Prepared, z, stats, elapsed, method) -> TrimPoint:
+def _template(model: Model, kind: str):
+    """The NLP and bounds of the conditions of a compiled kind, and the indices of what each
+    condition gives (speed, altitude, heading, climb angle, and the turn rate of a coordinated one)."""
+    cond = make_condition(
+        model, speed=model.reference_speed or 100.0, turn_rate=None if kind == "straight" else 0.0
+    )
+    _, _, problem, _, lbx, ubx, _ = _setup(model, cond)
+    ix, nx, nu = model.states.index, len(model.states), len(model.controls)
+    given = [ix("V"), ix("h"), ix("psi"), nx + nu + 1]
+    if kind == "coordinated":
+        given.append(nx + nu)
+    return problem, lbx, ubx, given
+
+
+def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
+    """The trim by the compiled solver (:mod:`ocp.steady.compiled_trim`) when it covers ``cond``
+    and its answer passes the same checks as any other (residuals evaluated here, with CasADi);
+    None to take the Python path, which also diagnoses what the compiled solver refuses."""
+    kind = covered_kind(model, cond)
+    fast = compiled_trim(model, kind) if kind is not None else None
+    if fast is None:
+        return None
+    problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
+                                      per_thread=True)  # fmt: skip
+    lbx, ubx = lbx.copy(), ubx.copy()
+    for index, value in zip(given, (cond.speed, cond.altitude, cond.heading, cond.climb_angle, cond.turn_rate),
+                            strict=False):  # fmt: skip
+        lbx[index] = ubx[index] = value
+    p = model.parameter_array(dict(cond.parameters))
+    pars = np.concatenate([p, (1.0,)])
+    z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
+    prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
+    zs, iterations, converged, elapsed = newton_solve(
+        problem, z0 / problem.scale, prepared.lbs, prepared.ubs, pars, fast.newton[kind]
+    )
+    if not converged:
+        return None
+    z = zs * problem.scale
+    stats = {"return_status": "Newton_Converged", "iter_count": iterations}
+    try:
+        point = _trim_point(model, prepared, z, stats, elapsed, "newton", (kind, fast))
+    except TrimError:
+        return None
+    point.compiled = True
+    return point
+
+
+def _trim_point(model, prepared: Prepared, z, stats, elapsed, method, compiled=None) -> TrimPoint:
+    """The TrimPoint of the answer ``z`` (SI), judged: its steady residuals evaluated with CasADi,
+    its outputs too (or with ``compiled`` = (kind, CompiledTrim), the same expressions compiled
+    and checked against CasADi when built)."""
     cond, problem, p, pars = prepared.cond, prepared.problem, prepared.p, prepared.pars
     lbx, ubx = prepared.lbx, prepared.ubx
     nx, nu = problem.nx, problem.nu
@@ -225,19 +284,23 @@ def _trim_point(model, prepared: Prepared, z, stats, elapsed, method) -> TrimPoi
     with np.errstate(all="ignore"):
         residual_values = _buffered(problem, "residuals", problem.residual_function)(z / problem.scale, pars)
         residual_values = residual_values[0].copy()
-    residuals = dict(zip(problem.constraint_names, map(float, residual_values), strict=True))
-    if residual_values.size:  # NaN when any residual is not finite
-        max_residual = (
-            float(np.max(np.abs(residual_values))) if np.all(np.isfinite(residual_values)) else math.nan
-        )
+    residual_list = residual_values.tolist()
+    residuals = dict(zip(problem.constraint_names, residual_list, strict=True))
+    if residual_list:  # NaN when any residual is not finite
+        finite_residuals = all(map(math.isfinite, residual_list))
+        max_residual = max(map(abs, residual_list)) if finite_residuals else math.nan
     else:
         max_residual = 0.0
     status = stats.get("return_status", "unknown")
-    y_values = _buffered(model, "trim_outputs", model.output_function)(x, u, p)[0].copy()
+    if compiled is not None:
+        y_values = compiled[1].outputs(x, u, p)
+    else:
+        y_values = _buffered(model, "trim_outputs", model.output_function)(x, u, p)[0].copy()
     y = model.outputs.to_dict(y_values)
     y["turn_rate"] = float(aux[0])
-    units = {**model.units, "turn_rate": "rad/s"}
-    finite = bool(np.all(np.isfinite(z)))
+    units = model.units
+    units["turn_rate"] = "rad/s"
+    finite = all(map(math.isfinite, z.tolist()))
     success = status in SOLVED and finite and max_residual <= RESIDUAL_TOLERANCE
     singular = model.singularity(x.reshape(-1, 1)) if finite else None
     point = TrimPoint(

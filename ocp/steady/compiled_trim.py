@@ -1,0 +1,303 @@
+"""The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
+Newton residual-and-Jacobian function of the trim NLP and the model's outputs, built as C once per
+model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same Newton iterations
+(:func:`ocp.steady.newton.newton_solve`) on compiled functions instead of CasADi's virtual machine.
+
+What it covers: level, climbing and turning flight at a given climb angle (``speed``,
+``altitude``, ``climb_angle``, ``turn_rate`` or none, ``heading``, any ``parameters``), with the
+model's trim controls free inside their limits. Everything else (sideslip, bank or load factor,
+rolls and pull-ups, fixed controls, ``enforce_limits=False``, a warm start) takes the Python path.
+Its answer is not trusted by itself: :mod:`ocp.steady.solver` evaluates the steady residuals of
+every compiled answer with CasADi and checks its limits, and hands a condition the compiled solver
+refuses to the Python path, which gives the diagnosis.
+
+When it is built: the library of a model is compiled (with ``$CC``, default ``cc``) the first time a
+process trims that model repeatedly (the third trim, or a sweep), and loaded from the cache after
+that, also by other processes. ``OCP_COMPILED_TRIM`` = ``0`` turns it off, ``1`` compiles at the
+first trim; ``OCP_CACHE_DIR`` chooses the cache folder (default ``$XDG_CACHE_HOME/ocp`` or
+``~/.cache/ocp``). Without a compiler, or when a build fails, the Python path serves as before.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import tempfile
+import threading
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from ocp.core.cache import cached
+from ocp.core.errors import CodegenError, ModelError
+from ocp.core.fastcall import BufferedFunction
+from ocp.core.model import Model
+from ocp.steady.condition import TrimCondition
+from ocp.steady.symbolic_trim import guess_function, square_problem
+
+KINDS = ("coordinated", "straight")
+REPEATS_BEFORE_BUILD = 2
+"""Trims of a model a process makes before its library is compiled (the next one compiles)."""
+_LOCK = threading.Lock()
+
+
+def covered_kind(model: Model, cond: TrimCondition) -> str | None:
+    """The compiled solver's kind that solves ``cond`` exactly as the Python path does, or None."""
+    if (
+        getattr(model, "layout", None) != "wind"
+        or cond.climb_angle == "free"
+        or cond.sideslip is not None
+        or cond.bank is not None
+        or cond.load_factor is not None
+        or cond.roll_rate is not None
+        or cond.pull_up_rate not in (None, 0.0)
+        or cond.fix
+        or not cond.enforce_limits
+    ):
+        return None
+    return "coordinated" if cond.turn_rate is not None else "straight"
+
+
+def condition_vector(cond: TrimCondition) -> np.ndarray:
+    """(speed, altitude, climb angle, turn rate, heading) in SI."""
+    return np.array([cond.speed, cond.altitude, cond.climb_angle, cond.turn_rate or 0.0, cond.heading])
+
+
+class CompiledTrim:
+    """The loaded library: per kind the physics guess ``guess(kind, condition, p) -> z0`` (SI) and
+    the Newton evaluator ``newton[kind](z_scaled, pars) -> (g, J)``, and the model's ``outputs(x,
+    u, p)``, each compiled from the same expression as the Python path's function (copies, but the
+    evaluator's, whose buffers :func:`ocp.steady.newton.newton_solve` reads at once)."""
+
+    def __init__(self, library: Path, names: dict[str, str], outputs: str):
+        self.library = library
+        load = lambda name: BufferedFunction(ca.external(name, str(library)))  # noqa: E731
+        self._guess = {kind: load(f"{name}_guess") for kind, name in names.items()}
+        self.newton = {kind: load(f"{name}_newton") for kind, name in names.items()}
+        self._outputs = load(outputs)
+
+    def kinds(self) -> tuple[str, ...]:
+        return tuple(self._guess)
+
+    def guess(self, kind: str, condition: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return self._guess[kind](condition, p)[0].copy()
+
+    def outputs(self, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> np.ndarray:
+        return self._outputs(x, u, p)[0].copy()
+
+
+def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
+    """The model's compiled trim (per thread) if it offers ``kind`` and may be used now: already in
+    the cache on disk, or built now when the model has been trimmed often enough in this process."""
+    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
+    if mode in ("0", "off", "no", "false"):
+        return None
+    state = cached(model, "compiled_trim_state", dict)
+    loaded = state.get(threading.get_ident())
+    if loaded is not None:
+        return loaded if kind in loaded.kinds() else None
+    if state.get("failed"):
+        return None
+    state["uses"] = state.get("uses", 0) + 1
+    library = state.get("library")
+    if library is None:
+        path = library_path(model)
+        if path is None:
+            state["failed"] = True
+            return None
+        if not path.exists():
+            if mode != "1" and state["uses"] <= REPEATS_BEFORE_BUILD:
+                return None
+            try:
+                _build(model, path)
+            except (CodegenError, ModelError, OSError):
+                state["failed"] = True
+                return None
+        state["library"] = library = path
+    try:
+        loaded = _load(model, library)
+    except (RuntimeError, OSError):
+        state["failed"] = True
+        return None
+    state[threading.get_ident()] = loaded  # each thread its own buffers
+    return loaded if kind in loaded.kinds() else None
+
+
+def prepare_for_many(model: Model) -> None:
+    """A sweep is about to trim many points: let the next :func:`compiled_trim` build at once."""
+    state = cached(model, "compiled_trim_state", dict)
+    state["uses"] = max(state.get("uses", 0), REPEATS_BEFORE_BUILD)
+
+
+def cache_dir() -> Path:
+    configured = os.environ.get("OCP_CACHE_DIR")
+    if configured:
+        return Path(configured)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "ocp"
+
+
+def library_path(model: Model) -> Path | None:
+    """Where the model's library is cached: its name and a fingerprint of everything the generated
+    code depends on (None when the cache folder cannot be created)."""
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return None
+    return folder / f"trim-{_c_name(model)}-{fingerprint(model)[:20]}.so"
+
+
+def fingerprint(model: Model) -> str:
+    """A hash of the workbench's code and data, CasADi's version, the compiler command, and what
+    the model declares (its class's source, names, limits, defaults, trim controls)."""
+    from ocp.ccode.compiled import find_compiler
+
+    digest = hashlib.sha256(_package_digest().encode())
+    digest.update(ca.__version__.encode())
+    try:
+        digest.update(repr(find_compiler()).encode() + os.environ.get("CFLAGS", "").encode())
+    except CodegenError:
+        digest.update(b"no compiler")
+    digest.update(_class_source(type(model)).encode())
+    digest.update(_state_digest(model).encode())
+    declared = [model.name, getattr(model, "layout", None), model.default_trim_controls, model.climb_control]
+    for schema in (model.states, model.controls, model.parameters, model.outputs):
+        declared += [(v.name, v.unit, v.lower, v.upper, v.default, v.nominal, v.valid_lower, v.valid_upper)
+                     for v in schema.variables]  # fmt: skip
+    digest.update(repr(declared).encode())
+    return digest.hexdigest()
+
+
+@lru_cache(maxsize=1)
+def _package_digest() -> str:
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if path.suffix in (".py", ".json") and path.is_file():
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def _state_digest(model: Model) -> str:
+    """The model's own data (what it pickles: data tables, options, parameter overrides)."""
+    import pickle
+
+    try:
+        return hashlib.sha256(pickle.dumps(model.__getstate__(), protocol=4)).hexdigest()
+    except Exception:  # an attribute that does not pickle: identify the object, build per process
+        return f"unpicklable-{id(model)}-{os.getpid()}"
+
+
+def _class_source(cls) -> str:
+    import inspect
+
+    parts = []
+    for klass in cls.__mro__:
+        try:
+            parts.append(inspect.getsource(klass))
+        except (OSError, TypeError):
+            parts.append(klass.__qualname__)
+    return "\n".join(parts)
+
+
+def _c_name(model: Model) -> str:
+    return "".join(ch if ch.isalnum() else "_" for ch in model.name).lower() or "model"
+
+
+def _names(model: Model) -> dict[str, str]:
+    c = _c_name(model)
+    return {"coordinated": f"{c}_trim", "straight": f"{c}_trim_straight"}
+
+
+def _outputs_name(model: Model) -> str:
+    return f"{_c_name(model)}_trim_outputs"
+
+
+def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function, ca.Function]]]:
+    """The Functions of the library (each square kind's solver, and the outputs) and the pairs
+    (compiled name's Function, the Python path's Function) its check compares."""
+    functions, pairs = [], []
+    for kind, name in _names(model).items():
+        straight = kind == "straight"
+        try:
+            problem, _ = square_problem(model, straight)
+        except ModelError:
+            continue
+        guess = guess_function(model, f"{name}_guess", straight)
+        newton = _renamed(problem.newton_function, f"{name}_newton")
+        functions += [guess, newton]
+        pairs += [(guess, guess), (newton, problem.newton_function)]
+    outputs = _renamed(model.output_function, _outputs_name(model))
+    functions.append(outputs)
+    pairs.append((outputs, model.output_function))
+    return functions, pairs
+
+
+def _renamed(function: ca.Function, name: str) -> ca.Function:
+    inputs = function.sx_in() if function.is_a("SXFunction") else function.mx_in()
+    return ca.Function(name, inputs, function.call(inputs), {"cse": True})
+
+
+def _check(library: Path, pairs, model: Model) -> None:
+    """The compiled checks against CasADi at random points: the same numbers or no library."""
+    rng = np.random.default_rng(7)
+    for compiled_like, reference in pairs:
+        compiled = ca.external(compiled_like.name(), str(library))
+        for _ in range(20):
+            args = [rng.uniform(-1.0, 1.0, reference.nnz_in(i)) + 0.5 for i in range(reference.n_in())]
+            if reference.name() == model.output_function.name():
+                args = [model.states.defaults + 0.05 * args[0], model.controls.defaults + 0.05 * args[1],
+                        model.parameter_array()]  # fmt: skip
+            elif reference.name().endswith("_guess"):  # a condition and the parameters
+                v = model.reference_speed or 100.0
+                args = [np.array([v * (0.8 + 0.4 * args[0][0]), 1000.0 * args[0][1], 0.05 * args[0][2],
+                                  0.05 * args[0][3], args[0][4]]), model.parameter_array()]  # fmt: skip
+            got = np.concatenate([np.asarray(v).ravel(order="F") for v in _outputs_of(compiled(*args))])
+            want = np.concatenate([np.asarray(v).ravel(order="F") for v in _outputs_of(reference(*args))])
+            with np.errstate(invalid="ignore"):
+                bad = ~np.isclose(got, want, rtol=1e-10, atol=1e-12) & np.isfinite(want)
+            if np.any(bad):
+                raise CodegenError(f"the compiled {compiled_like.name()} differs from CasADi; not used")
+
+
+def _outputs_of(result) -> list:
+    return list(result) if isinstance(result, tuple | list) else [result]
+
+
+def _build(model: Model, path: Path) -> None:
+    """Generate the square kinds and the checks, compile, compare with CasADi, move into place."""
+    from ocp.ccode.compiled import find_compiler, run_compiler
+
+    compiler = find_compiler()
+    functions, pairs = _functions(model)
+    if len(functions) == 1:
+        raise ModelError(f"model '{model.name}' has no square trim to compile")
+    with _LOCK, tempfile.TemporaryDirectory(prefix="ocp-trim-") as work:
+        cg = ca.CodeGenerator("trim.c", {"with_header": False, "with_mem": False, "casadi_real": "double"})
+        for f in functions:
+            cg.add(f)
+        cg.generate(work + os.sep)
+        built = Path(work) / "trim.so"
+        command = [*compiler, "-O1", "-fPIC", "-shared", "-o", str(built), str(Path(work) / "trim.c"), "-lm"]
+        run_compiler(command, Path(work), built, f"the trim solver of {model.name}")
+        _check(built, pairs, model)
+        staged = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}")
+        try:
+            shutil.copyfile(built, staged)
+            os.replace(staged, path)  # readers see the whole library or none
+        finally:
+            staged.unlink(missing_ok=True)
+
+
+def _load(model: Model, library: Path) -> CompiledTrim:
+    import ctypes
+
+    handle = ctypes.CDLL(str(library))
+    names = {kind: name for kind, name in _names(model).items() if hasattr(handle, f"{name}_guess")}
+    return CompiledTrim(library, names, _outputs_name(model))

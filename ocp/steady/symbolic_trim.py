@@ -1,0 +1,220 @@
+"""The trim solver as one CasADi Function: ``trim(condition, p) -> (x, u, status, residual)``.
+
+It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, speed,
+altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic
+physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha and of V_dot over
+the climb control, their first roots), then Newton iterations on the same scaled equations with the
+exact Jacobian (CasADi's ``fast_newton``, which generates plain C), then the check: ``status`` 0
+when every steady residual is below the trim tolerance (``residual``, the largest, SI) and every
+unknown inside its limits, else 1 (no trim there: a wrong answer is never reported as one).
+
+Two kinds: the coordinated trim (the turn rate given, also zero: the slip ball centred), which
+``ocp codegen --trim`` generates as ``<model>_trim``, and with ``straight=True`` the straight
+wings-level trim of ``ocp.trim`` without a turn rate (bank held at zero, no slip-ball condition),
+which :mod:`ocp.steady.compiled_trim` also compiles.
+
+Inputs: ``condition`` = (speed m/s, altitude m, climb angle rad, turn rate rad/s, heading rad; the
+turn rate is ignored by the straight kind), ``p`` the model's parameters.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+import numpy as np
+
+from ocp.core.errors import ModelError
+from ocp.core.model import Model
+from ocp.physics.atmosphere import G0
+from ocp.steady.condition import make_condition
+from ocp.steady.guess import SCAN_POINTS
+from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
+
+CONDITION = ("speed", "altitude", "climb_angle", "turn_rate", "heading")
+CONDITION_UNITS = ("m/s", "m", "rad", "rad/s", "rad")
+NEWTON_ITERATIONS = 30
+
+
+def trim_function(model: Model, name: str, straight: bool = False) -> ca.Function:
+    """The trim solver Function ``name`` of ``model`` (see the module docstring); ModelError when
+    the trim of that kind is not a square system."""
+    states, controls = model.states, model.controls
+    nx, nu = len(states), len(controls)
+    ix = states.index
+    fixed = {n: controls[n].default for n in controls.names if n not in model.default_trim_controls}
+    reference = make_condition(
+        model, speed=model.reference_speed or 100.0, turn_rate=None if straight else 0.0
+    )
+    lbx, ubx = bounds(model, reference, fixed)
+    free = lbx != ubx
+    # steady rates, model states, Euler rates, climb, and the slip ball of a coordinated trim
+    equations = 6 + (nx - 12) + 3 + 1 + (0 if straight else 1)
+    problem = problem_for(model, Structure("euler", not straight, False, bool(free.sum() > equations)))
+    if int(free.sum()) != len(problem.constraint_names):
+        kind = "straight" if straight else "coordinated"
+        raise ModelError(f"model '{model.name}': its {kind} trim is not a square system; no trim solver")
+    c = ca.SX.sym("condition", len(CONDITION))
+    p = ca.SX.sym("p", len(model.parameters))
+    V, h, gamma, omega, psi = (c[i] for i in range(len(CONDITION)))
+
+    # the values the condition fixes (SI), then the physics guess of the free ones
+    z_fixed = [ca.SX(float(v)) if np.isfinite(v) else ca.SX(0.0) for v in lbx]
+    aux = {n: nx + nu + i for i, n in enumerate(AUX)}
+    if straight:
+        omega = ca.SX(0.0)  # held at zero with the bank, as lbx says
+    for index, value in (
+        (ix("V"), V),
+        (ix("h"), h),
+        (ix("psi"), psi),
+        (aux["gamma"], gamma),
+        (aux["omega"], omega),
+    ):
+        z_fixed[index] = value
+    x0, u0 = _guess(model, V, h, psi, gamma, omega, p, fixed)
+    z0 = ca.vertcat(x0, u0, omega, gamma, 0, 0)
+    scale = problem.scale
+    free_index = np.flatnonzero(free)
+    zf0 = ca.vertcat(*[ca.fmin(ca.fmax(z0[i], lbx[i]), ubx[i]) / scale[i] for i in free_index])
+
+    zf = ca.SX.sym("z_free", len(free_index))
+    q = ca.SX.sym("q", len(CONDITION) + len(model.parameters))
+    zq = _assemble(
+        zf, free_index, [z / s for z, s in zip(_fixed_values(z_fixed, q, c), scale, strict=True)], free
+    )
+    pars_q = ca.vertcat(q[len(CONDITION) :], 1.0)
+    g = problem.newton_function(zq, pars_q)[0]
+    residuals = ca.Function(f"{name}_equations", [zf, q], [g])
+    newton = ca.rootfinder(f"{name}_newton", "fast_newton", residuals,
+                           {"max_iter": NEWTON_ITERATIONS, "abstol": 1e-13, "abstolStep": 1e-15})  # fmt: skip
+    solved = newton(zf0, ca.vertcat(c, p))
+    z_scaled = _assemble(solved, free_index, [z / s for z, s in zip(z_fixed, scale, strict=True)], free)
+    z = z_scaled * scale
+    r = problem.residual_function(z_scaled, ca.vertcat(p, 1.0))
+    largest = ca.mmax(ca.fabs(r))
+    inside = 1
+    for i in free_index:
+        if np.isfinite(lbx[i]):
+            inside = ca.logic_and(inside, z[i] > lbx[i])
+        if np.isfinite(ubx[i]):
+            inside = ca.logic_and(inside, z[i] < ubx[i])
+    ok = ca.logic_and(ca.logic_and(inside, largest <= RESIDUAL_TOLERANCE), largest == largest)
+    status = ca.if_else(ok, 0, 1)
+    return ca.Function(name, [c, p], [z[:nx], z[nx : nx + nu], status, largest],
+                       ["condition", "p"], ["x", "u", "status", "residual"], {"cse": True})  # fmt: skip
+
+
+def square_problem(model: Model, straight: bool = False):
+    """The trim NLP of a covered condition of the kind (as :mod:`ocp.steady.solver` builds it);
+    ModelError when it is not a square system."""
+    nx = len(model.states)
+    fixed = {
+        n: model.controls[n].default for n in model.control_names if n not in model.default_trim_controls
+    }
+    reference = make_condition(
+        model, speed=model.reference_speed or 100.0, turn_rate=None if straight else 0.0
+    )
+    lbx, ubx = bounds(model, reference, fixed)
+    free = lbx != ubx
+    equations = 6 + (nx - 12) + 3 + 1 + (0 if straight else 1)
+    problem = problem_for(model, Structure("euler", not straight, False, bool(free.sum() > equations)))
+    if int(free.sum()) != len(problem.constraint_names):
+        kind = "straight" if straight else "coordinated"
+        raise ModelError(f"model '{model.name}': its {kind} trim is not a square system; no trim solver")
+    return problem, fixed
+
+
+def guess_function(model: Model, name: str, straight: bool = False) -> ca.Function:
+    """``name(condition, p) -> z0``: the physics guess of (x, u, aux) in SI for the conditions of
+    the kind, the same as :func:`ocp.steady.guess.initial_guess` (before clipping to the bounds);
+    ModelError when the kind's trim is not a square system."""
+    _, fixed = square_problem(model, straight)
+    c = ca.SX.sym("condition", len(CONDITION))
+    p = ca.SX.sym("p", len(model.parameters))
+    V, h, gamma, omega, psi = (c[i] for i in range(len(CONDITION)))
+    if straight:
+        omega = ca.SX(0.0)
+    x0, u0 = _guess(model, V, h, psi, gamma, omega, p, fixed)
+    z0 = ca.vertcat(x0, u0, omega, gamma, 0, 0)
+    return ca.Function(name, [c, p], [z0], ["condition", "p"], ["z0"], {"cse": True})
+
+
+def _fixed_values(z_fixed, q, c):
+    """The fixed entries as expressions of the rootfinder's parameter vector ``q`` (condition first)."""
+    return [ca.substitute(v, c, q[: c.numel()]) if isinstance(v, ca.SX) else v for v in z_fixed]
+
+
+def _assemble(zf, free_index, fixed_scaled, free):
+    out, k = [], 0
+    for i, is_free in enumerate(free):
+        if is_free:
+            out.append(zf[k])
+            k += 1
+        else:
+            out.append(fixed_scaled[i])
+    return ca.vertcat(*out)
+
+
+def _guess(model: Model, V, h, psi, gamma, omega, p, fixed: dict):
+    """The physics guess of :func:`ocp.steady.guess.initial_guess` for this condition kind, as SX."""
+    states, controls = model.states, model.controls
+    ix = states.index
+    phi = ca.atan(omega * V / G0)
+    n_required = 1.0 / ca.fmax(ca.cos(phi), 0.2)
+    u = ca.SX(controls.to_array(fixed))
+    x = [ca.SX(v) for v in states.to_array({})]
+    x[ix("V")], x[ix("h")], x[ix("psi")], x[ix("phi")] = V, h, psi, phi
+    x = _settle(model, ca.vertcat(*x), u)
+    alphas = np.radians(np.linspace(-4.0, 25.0, SCAN_POINTS))
+    lift_excess = []
+    iy = model.outputs.index("load_factor")
+    for a in alphas:
+        xa = ca.SX(x)
+        xa[ix("alpha")] = a
+        xa[ix("theta")] = a + gamma
+        lift_excess.append(model.output_function(xa, u, p)[iy] - n_required)
+    alpha = first_root(alphas, lift_excess, math.radians(4.0))
+    x[ix("alpha")] = alpha
+    theta = alpha * ca.cos(phi) + gamma
+    x[ix("theta")] = theta
+    x[ix("p")] = -omega * ca.sin(theta)
+    x[ix("q")] = omega * ca.sin(phi) * ca.cos(theta)
+    x[ix("r")] = omega * ca.cos(phi) * ca.cos(theta)
+    climb = model.climb_control
+    if climb is not None and climb not in fixed:
+        var = controls[climb]
+        lo = var.lower if math.isfinite(var.lower) else -2 * var.nominal
+        hi = var.upper if math.isfinite(var.upper) else 2 * var.nominal
+        values = np.linspace(lo, hi, SCAN_POINTS)
+        v_dot = []
+        for value in values:
+            uk = ca.SX(u)
+            uk[controls.index(climb)] = value
+            v_dot.append(model.dynamics(_settle(model, x, uk), uk, p)[ix("V")])
+        u[controls.index(climb)] = first_root(values, v_dot, values[SCAN_POINTS // 3])
+        x = _settle(model, x, u)
+    return x, u
+
+
+def _settle(model: Model, x, u):
+    values = model.steady_model_states(model.states.symbols_by_index(x), model.controls.symbols_by_index(u))
+    if not values:
+        return x
+    return ca.vertcat(*[values.get(n, x[i]) for i, n in enumerate(model.state_names)])
+
+
+def first_root(grid: np.ndarray, values: list, default: float):
+    """The first sign change of ``values`` along ``grid`` (linear interpolation), else the grid
+    point of the smallest |value| (the first of equals), as in :func:`ocp.steady.guess._first_root`."""
+    best, best_abs = ca.SX(float(grid[0])), ca.fabs(values[0])
+    for k in range(1, len(grid)):
+        smaller = ca.fabs(values[k]) < best_abs
+        best = ca.if_else(smaller, float(grid[k]), best)
+        best_abs = ca.if_else(smaller, ca.fabs(values[k]), best_abs)
+    root = best
+    for k in range(len(grid) - 2, -1, -1):
+        a, b = values[k], values[k + 1]
+        change = ca.logic_and(a * b <= 0, a != b)
+        crossing = grid[k] - a * (grid[k + 1] - grid[k]) / (b - a + ca.if_else(a == b, 1.0, 0.0))
+        root = ca.if_else(change, crossing, root)
+    return root

@@ -1,0 +1,120 @@
+"""The compiled trim (``ocp.steady.compiled_trim``): for the conditions it covers it gives the
+Python path's answer to 1e-9, passes the same residual checks, hands what it refuses to the Python
+path (which diagnoses it), and is skipped, not trusted, when it is switched off, absent or broken."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import ocp
+from ocp.steady import compiled_trim
+
+CASES = [
+    ("f16", {"speed": 150.0, "altitude": 3000.0}),
+    ("f16", {"speed": 200.0, "altitude": 6000.0, "climb_angle": math.radians(5)}),
+    ("f16", {"speed": 153.0, "altitude": 0.0, "turn_rate": math.radians(10)}),
+    ("f16", {"speed": 150.0, "altitude": 3000.0, "turn_rate": 0.0, "heading": 1.0}),
+    ("beaver", {"speed": 45.0, "altitude": 609.6}),
+    ("beaver", {"speed": 40.0, "altitude": 1000.0, "turn_rate": math.radians(-3), "climb_angle": 0.03}),
+    ("beaver", {"speed": 50.0, "altitude": 0.0, "parameters": {"mass": 2100.0}}),
+    ("linear_aero", {}),
+]
+
+
+@pytest.fixture
+def compiled_on(monkeypatch, tmp_path_factory):
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "1")
+    return monkeypatch
+
+
+def _vector(point, model):
+    return np.concatenate([model.states.to_array(point.state), model.controls.to_array(point.controls)])
+
+
+@pytest.mark.parametrize("name, condition", CASES, ids=[f"{n}-{i}" for i, (n, _) in enumerate(CASES)])
+def test_compiled_trim_gives_the_python_answer(compiled_on, name, condition):
+    model = ocp.load_model(name)
+    fast = ocp.trim(model, **condition)
+    compiled_on.setenv("OCP_COMPILED_TRIM", "0")
+    slow = ocp.trim(model, **condition)
+    assert fast.compiled and not slow.compiled
+    assert fast.method == slow.method == "newton" and fast.success and fast.status == "Newton_Converged"
+    scale = np.concatenate([model.states.nominal, model.controls.nominal])
+    assert np.max(np.abs(_vector(fast, model) - _vector(slow, model)) / scale) <= 1e-9
+    assert fast.max_residual <= 1e-8
+    # its residuals are the model's own, evaluated here by CasADi as well
+    xdot = model.xdot(fast.state, fast.controls, fast.parameters)
+    steady = [n for n in ("V", "alpha", "beta", "p", "q", "r") if n in xdot]
+    assert max(abs(xdot[n]) for n in steady) <= 1e-7
+    assert fast.within_envelope == slow.within_envelope
+    assert fast.outputs == pytest.approx(slow.outputs, rel=1e-9, abs=1e-9)
+
+
+def test_a_condition_it_refuses_gets_the_python_diagnosis(compiled_on):
+    model = ocp.load_model("beaver")
+    ocp.trim(model, 45.0)  # the library is there
+    with pytest.raises(ocp.TrimError) as fast:
+        ocp.trim(model, 5.0)
+    compiled_on.setenv("OCP_COMPILED_TRIM", "0")
+    with pytest.raises(ocp.TrimError) as slow:
+        ocp.trim(model, 5.0)
+    assert str(fast.value) == str(slow.value)
+    assert "lower limit" in str(fast.value)
+
+
+def test_conditions_it_does_not_cover_take_the_python_path(compiled_on):
+    model = ocp.load_model("beaver")
+    for condition in ({"sideslip": 0.05}, {"bank": 0.3}, {"fix": {"flaps": 0.2}}, {"climb_angle": "free"}):
+        assert not ocp.trim(model, 45.0, **condition).compiled
+    assert not ocp.trim(model, 45.0, method="ipopt").compiled
+    assert ocp.trim(model, 45.0).compiled
+
+
+def test_it_is_built_after_repeated_trims_and_then_read_from_the_cache(monkeypatch, tmp_path):
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("OCP_COMPILED_TRIM", raising=False)
+    model = ocp.load_model("linear_aero")
+    flags = [ocp.trim(model).compiled for _ in range(compiled_trim.REPEATS_BEFORE_BUILD + 1)]
+    assert flags == [False] * compiled_trim.REPEATS_BEFORE_BUILD + [True]
+    assert len(list(tmp_path.glob("trim-linear_aero-*.so"))) == 1
+    assert ocp.trim(ocp.load_model("linear_aero")).compiled  # a new model finds it at once
+
+
+def test_switched_off_or_broken_it_is_not_used(monkeypatch, tmp_path):
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "0")
+    assert not ocp.trim(ocp.load_model("beaver"), 45.0).compiled
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "1")
+    model = ocp.load_model("beaver")
+    path = compiled_trim.library_path(model)
+    path.write_bytes(b"not a library")
+    point = ocp.trim(model, 45.0)
+    assert point.success and not point.compiled
+    monkeypatch.setenv("CC", "false")  # and a build that fails
+    path.unlink()
+    point = ocp.trim(ocp.load_model("beaver"), 45.0)
+    assert point.success and not point.compiled
+    assert not path.exists()
+
+
+def test_a_sweep_uses_it_and_matches_the_python_sweep(compiled_on):
+    model = ocp.load_model("f16")
+    grid = {"speed": [130.0, 180.0, 240.0], "altitude": [0.0, 5000.0]}
+    fast = ocp.sweep(model, grid, climb_angle=0.02)
+    compiled_on.setenv("OCP_COMPILED_TRIM", "0")
+    slow = ocp.sweep(model, grid, climb_angle=0.02)
+    assert all(p.compiled for p in fast.points if p.success) and not any(p.compiled for p in slow.points)
+    scale = np.concatenate([model.states.nominal, model.controls.nominal])
+    for a, b in zip(fast.points, slow.points, strict=True):
+        assert a.success == b.success
+        if a.success:
+            assert np.max(np.abs(_vector(a, model) - _vector(b, model)) / scale) <= 1e-9
+
+
+def test_the_report_says_it_was_compiled(compiled_on):
+    point = ocp.trim(ocp.load_model("beaver"), 45.0)
+    assert "(newton, compiled)" in point.report() and 1 <= point.iterations <= 20
+    assert point.to_dict()["compiled"] is True
