@@ -61,6 +61,10 @@ def main() -> None:
         "ocp.trim one by one, per point": (lambda: singles("auto"), n_small, "Newton, single calls"),
         "IPOPT NLP one by one, per point": (lambda: singles("ipopt"), len(ipopt_sample), "method='ipopt'"),
     }
+    from bench_trim import jsbsim_cases
+
+    jsbsim = {k: v for k, v in jsbsim_cases().items() if "f16" in k}
+    cases.update(jsbsim)
     ocp.sweep(f16, {"speed": small["speed"][:3]})  # build what the sweep needs
     medians = interleaved_medians(cases, args.rounds)
     start = time.perf_counter()
@@ -78,7 +82,18 @@ def main() -> None:
     rows = [(name, medians[name], cases[name][2]) for name in cases]
     rows.append((f"{total}-point sweep, serial (whole)", serial_s, f"{serial.succeeded} trimmed"))
     rows.append((f"{total}-point sweep, 2 processes (whole)", parallel_s, f"same answers: {same}"))
+    extra = {}
+    if jsbsim:
+        per_trim = medians[next(iter(jsbsim))]
+        rows.append(
+            (f"JSBSim f16 full trims x {total} (per-trim median x count)", per_trim * total, "same run")
+        )
+        extra["ratio_serial_sweep_to_jsbsim_trims"] = serial_s / (per_trim * total)
     print_table(f"Sweeps, median of {args.rounds} interleaved rounds", rows, baseline=baseline)
+    if extra:
+        print(
+            f"{total}-point serial sweep / JSBSim trims of the same count: {extra['ratio_serial_sweep_to_jsbsim_trims']:.3f}"
+        )
     write_record(
         args.json,
         "sweep",
@@ -88,6 +103,7 @@ def main() -> None:
         grid_points=total,
         trimmed=serial.succeeded,
         parallel_same_answers=same,
+        **extra,
     )
 
 

@@ -721,6 +721,7 @@ def test_a_failed_atomic_write_leaves_nothing(tmp_path):
 def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch):
     from ocp.steady import batch, sweeping
 
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the Python path (the compiled one: next test)
     calls = []
     real = batch.finish
 
@@ -738,6 +739,30 @@ def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch):
     assert [v["speed"] for v in partial.grid_values] == [40.0, 42.0]
     assert partial.complete is False and partial.to_dict()["planned_points"] == 4
     assert isinstance(info.value, KeyboardInterrupt)
+
+
+def test_the_sweep_api_keeps_partial_results_on_interrupt_on_the_compiled_path(monkeypatch):
+    from ocp.steady import batch, sweeping
+
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "1")
+    calls = []
+    real = batch.compiled_point
+
+    def interrupted_after_two(model, cond):
+        calls.append(cond)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        point = real(model, cond)
+        assert point is not None and point.compiled
+        return point
+
+    monkeypatch.setattr(batch, "compiled_point", interrupted_after_two)
+    with pytest.raises(sweeping.SweepInterrupted) as info:
+        ocp.sweep("beaver", grid={"speed": [40.0, 42.0, 44.0, 46.0]})
+    partial = info.value.result
+    assert len(calls) == 3
+    assert [v["speed"] for v in partial.grid_values] == [40.0, 42.0]
+    assert all(p.compiled for p in partial.points)
 
 
 def test_a_sweep_result_is_strict_json():

@@ -67,7 +67,7 @@ def test_model_exchange_matches_simulate(fmus, case):
     x0, u0, p0 = _start(result, model)
     u = _perturbed(model, u0)
     changed = {k: v for k, v in u.items() if v != u0[k]}
-    duration = 3.0
+    duration = 2.0  # the F-16's open-loop instability grows any integration error: keep it short
     got = fmpy.simulate_fmu(
         str(result.path), fmi_type="ModelExchange", stop_time=duration, relative_tolerance=1e-12,
         output_interval=0.1, start_values=changed, output=model.states.names,

@@ -53,15 +53,34 @@ def solve_conditions(
 
 def _block(model: Model, conditions, out: list) -> None:
     """Trim a block of conditions, appending each TrimPoint to ``out`` in order: those the compiled
-    trim covers and solves one by one, the others by batched Newton, then IPOPT."""
-    fast = [compiled_point(model, cond) for cond in conditions]
-    rest = [cond for cond, point in zip(conditions, fast, strict=True) if point is None]
-    solved = iter(_python_block(model, rest) if rest else [])
-    out.extend(point if point is not None else next(solved) for point in fast)
+    trim covers and solves one by one (appended as they finish while no point before them waits),
+    the others by batched Newton, then IPOPT."""
+    held: list = []  # after the first condition the compiled trim leaves: points in order, None to solve
+    for cond in conditions:
+        point = compiled_point(model, cond)
+        if point is not None and not held:
+            out.append(point)
+        else:
+            held.append((cond, point))
+    if not held:
+        return
+    position = 0
+
+    def emit(solved: TrimPoint) -> None:  # the Python path's points come in order
+        nonlocal position
+        while position < len(held):
+            point = held[position][1]
+            position += 1
+            out.append(point if point is not None else solved)
+            if point is None:
+                break
+
+    _python_block(model, [cond for cond, point in held if point is None], emit)
+    out.extend(point for _, point in held[position:])
 
 
-def _python_block(model: Model, conditions) -> list[TrimPoint]:
-    out: list[TrimPoint] = []
+def _python_block(model: Model, conditions, emit) -> None:
+    """Batched Newton, then IPOPT, for ``conditions``; ``emit(point)`` for each, in order."""
     prepared = [prepare(model, cond) for cond in conditions]
     newton: list = [None] * len(prepared)
     groups: dict = {}
@@ -73,10 +92,9 @@ def _python_block(model: Model, conditions) -> list[TrimPoint]:
             newton[k] = result
     for pr, result in zip(prepared, newton, strict=True):
         try:
-            out.append(pr.invalid_point(model) if pr.invalid else finish(model, pr, result))
+            emit(pr.invalid_point(model) if pr.invalid else finish(model, pr, result))
         except TrimError as exc:
-            out.append(exc.trim_point)
-    return out
+            emit(exc.trim_point)
 
 
 def _newton_block(prepared: list) -> list[tuple]:

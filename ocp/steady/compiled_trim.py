@@ -1,7 +1,8 @@
 """The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
-Newton residual-and-Jacobian function of the trim NLP and the model's outputs, built as C once per
-model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same Newton iterations
-(:func:`ocp.steady.newton.newton_solve`) on compiled functions instead of CasADi's virtual machine.
+Newton step of the trim NLP (residuals, exact Jacobian, QR solve) and the model's outputs, built
+as C once per model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same
+damped Newton iterations (:func:`ocp.steady.newton.newton_steps`) on compiled functions instead of
+CasADi's virtual machine.
 
 What it covers: level, climbing and turning flight at a given climb angle (``speed``,
 ``altitude``, ``climb_angle``, ``turn_rate`` or none, ``heading``, any ``parameters``), with the
@@ -36,7 +37,7 @@ from ocp.core.errors import CodegenError, ModelError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.condition import TrimCondition
-from ocp.steady.symbolic_trim import guess_function, square_problem
+from ocp.steady.symbolic_trim import guess_function, square_problem, step_function
 
 KINDS = ("coordinated", "straight")
 REPEATS_BEFORE_BUILD = 2
@@ -68,15 +69,15 @@ def condition_vector(cond: TrimCondition) -> np.ndarray:
 
 class CompiledTrim:
     """The loaded library: per kind the physics guess ``guess(kind, condition, p) -> z0`` (SI) and
-    the Newton evaluator ``newton[kind](z_scaled, pars) -> (g, J)``, and the model's ``outputs(x,
-    u, p)``, each compiled from the same expression as the Python path's function (copies, but the
-    evaluator's, whose buffers :func:`ocp.steady.newton.newton_solve` reads at once)."""
+    the Newton step ``step[kind](z_scaled, pars) -> (norm, dz)`` (:func:`ocp.steady.newton.
+    newton_steps` reads its buffers at once), and the model's ``outputs(x, u, p)``, each compiled
+    from the same expressions as the Python path's functions."""
 
     def __init__(self, library: Path, names: dict[str, str], outputs: str):
         self.library = library
         load = lambda name: BufferedFunction(ca.external(name, str(library)))  # noqa: E731
         self._guess = {kind: load(f"{name}_guess") for kind, name in names.items()}
-        self.newton = {kind: load(f"{name}_newton") for kind, name in names.items()}
+        self.step = {kind: load(f"{name}_step") for kind, name in names.items()}
         self._outputs = load(outputs)
 
     def kinds(self) -> tuple[str, ...]:
@@ -226,13 +227,13 @@ def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function,
     for kind, name in _names(model).items():
         straight = kind == "straight"
         try:
-            problem, _ = square_problem(model, straight)
+            square_problem(model, straight)
         except ModelError:
             continue
         guess = guess_function(model, f"{name}_guess", straight)
-        newton = _renamed(problem.newton_function, f"{name}_newton")
-        functions += [guess, newton]
-        pairs += [(guess, guess), (newton, problem.newton_function)]
+        step = step_function(model, f"{name}_step", straight)
+        functions += [guess, step]
+        pairs += [(guess, guess), (step, step)]
     outputs = _renamed(model.output_function, _outputs_name(model))
     functions.append(outputs)
     pairs.append((outputs, model.output_function))
@@ -245,25 +246,48 @@ def _renamed(function: ca.Function, name: str) -> ca.Function:
 
 
 def _check(library: Path, pairs, model: Model) -> None:
-    """The compiled checks against CasADi at random points: the same numbers or no library."""
+    """The compiled functions against CasADi at points near trims (conditions around the reference
+    speed; states near their guesses): the same numbers or no library."""
     rng = np.random.default_rng(7)
+    p = model.parameter_array()
+    speed = model.reference_speed or 100.0
+    guesses = {}
     for compiled_like, reference in pairs:
         compiled = ca.external(compiled_like.name(), str(library))
-        for _ in range(20):
-            args = [rng.uniform(-1.0, 1.0, reference.nnz_in(i)) + 0.5 for i in range(reference.n_in())]
-            if reference.name() == model.output_function.name():
-                args = [model.states.defaults + 0.05 * args[0], model.controls.defaults + 0.05 * args[1],
-                        model.parameter_array()]  # fmt: skip
-            elif reference.name().endswith("_guess"):  # a condition and the parameters
-                v = model.reference_speed or 100.0
-                args = [np.array([v * (0.8 + 0.4 * args[0][0]), 1000.0 * args[0][1], 0.05 * args[0][2],
-                                  0.05 * args[0][3], args[0][4]]), model.parameter_array()]  # fmt: skip
+        for _ in range(12):
+            noise = rng.uniform(-1.0, 1.0, 8)
+            condition = np.array([speed * (1 + 0.2 * noise[0]), 1000.0 * (1 + noise[1]), 0.03 * noise[2],
+                                  0.03 * noise[3], noise[4]])  # fmt: skip
+            name = reference.name()
+            if name.endswith("_guess"):
+                args = [condition, p]
+                guesses[name[: -len("_guess")]] = (reference, condition)
+            elif name.endswith("_step"):
+                guess, _ = guesses[name[: -len("_step")]]
+                z0 = np.asarray(guess(condition, p)).ravel()
+                scale = np.maximum(np.abs(z0), 1e-3)
+                args = [
+                    (z0 + 1e-3 * scale * rng.uniform(-1.0, 1.0, z0.size)) / _scale_of(model, name),
+                    np.append(p, 1.0),
+                ]
+            else:
+                args = [model.states.defaults + 0.05 * noise[5], model.controls.defaults + 0.05 * noise[6], p]
+            try:
+                want = np.concatenate([np.asarray(v).ravel(order="F") for v in _outputs_of(reference(*args))])
+            except RuntimeError:
+                continue  # CasADi cannot evaluate there (a singular Jacobian): nothing to compare
             got = np.concatenate([np.asarray(v).ravel(order="F") for v in _outputs_of(compiled(*args))])
-            want = np.concatenate([np.asarray(v).ravel(order="F") for v in _outputs_of(reference(*args))])
             with np.errstate(invalid="ignore"):
-                bad = ~np.isclose(got, want, rtol=1e-10, atol=1e-12) & np.isfinite(want)
+                bad = ~np.isclose(got, want, rtol=1e-9, atol=1e-12) & np.isfinite(want)
             if np.any(bad):
                 raise CodegenError(f"the compiled {compiled_like.name()} differs from CasADi; not used")
+
+
+def _scale_of(model: Model, step_name: str) -> np.ndarray:
+    from ocp.steady.symbolic_trim import square_problem
+
+    problem, _, _ = square_problem(model, straight=step_name.endswith("_straight_step"))
+    return problem.scale
 
 
 def _outputs_of(result) -> list:

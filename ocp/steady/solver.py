@@ -21,7 +21,7 @@ from ocp.core.registry import as_model
 from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
-from ocp.steady.newton import newton_solve
+from ocp.steady.newton import newton_solve, newton_steps
 from ocp.steady.problem import RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 from ocp.steady.result import TrimPoint
 
@@ -258,9 +258,12 @@ def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
     pars = np.concatenate([p, (1.0,)])
     z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
     prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
-    zs, iterations, converged, elapsed = newton_solve(
-        problem, z0 / problem.scale, prepared.lbs, prepared.ubs, pars, fast.newton[kind]
-    )
+    try:
+        zs, iterations, converged, elapsed = newton_steps(
+            fast.step[kind], z0 / problem.scale, prepared.lbs, prepared.ubs, pars
+        )
+    except RuntimeError:  # the compiled step failed: the Python path decides
+        return None
     if not converged:
         return None
     z = zs * problem.scale

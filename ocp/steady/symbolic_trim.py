@@ -121,14 +121,26 @@ def square_problem(model: Model, straight: bool = False):
     if int(free.sum()) != len(problem.constraint_names):
         kind = "straight" if straight else "coordinated"
         raise ModelError(f"model '{model.name}': its {kind} trim is not a square system; no trim solver")
-    return problem, fixed
+    return problem, fixed, free
+
+
+def step_function(model: Model, name: str, straight: bool = False) -> ca.Function:
+    """``name(z_scaled, pars) -> (norm, dz)``: the largest scaled residual of the trim NLP at
+    ``z_scaled`` and the Newton step of its free unknowns, ``J_free dz = -g`` (QR); ModelError when
+    the kind's trim is not a square system."""
+    problem, _, free = square_problem(model, straight)
+    zs = ca.MX.sym("z", int(free.size))
+    pars = ca.MX.sym("pars", len(model.parameters) + 1)
+    g, J = problem.newton_function(zs, pars)
+    dz = ca.solve(J[:, [int(i) for i in np.flatnonzero(free)]], -g, "qr")
+    return ca.Function(name, [zs, pars], [ca.mmax(ca.fabs(g)), dz], ["z", "pars"], ["norm", "dz"])
 
 
 def guess_function(model: Model, name: str, straight: bool = False) -> ca.Function:
     """``name(condition, p) -> z0``: the physics guess of (x, u, aux) in SI for the conditions of
     the kind, the same as :func:`ocp.steady.guess.initial_guess` (before clipping to the bounds);
     ModelError when the kind's trim is not a square system."""
-    _, fixed = square_problem(model, straight)
+    _, fixed, _ = square_problem(model, straight)
     c = ca.SX.sym("condition", len(CONDITION))
     p = ca.SX.sym("p", len(model.parameters))
     V, h, gamma, omega, psi = (c[i] for i in range(len(CONDITION)))
