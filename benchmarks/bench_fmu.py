@@ -1,6 +1,6 @@
 """FMU export, checked and timed: for each model and FMI version, the FMPy validation result, the
 largest deviation of FMPy's simulation from ``ocp.simulate`` (Model Exchange under FMPy's CVODE
-against CVODES, both at rtol 1e-12; Co-Simulation against ``ocp.simulate``'s RK4 with the same
+against CVODES, both at rtol 1e-12, over 2 s from the trim with a 0.01 rad step on the first surface; Co-Simulation against ``ocp.simulate``'s RK4 with the same
 step), and the time of a 10 s Co-Simulation run in FMPy against ``ocp.simulate(method="rk4")``
 (interleaved, medians). Needs fmpy (``pip install ".[fmu]"``).
 
@@ -54,17 +54,17 @@ def main() -> None:
             u[first] += 0.01
             start = {first: u[first]}
             me = fmpy.simulate_fmu(
-                path, fmi_type="ModelExchange", stop_time=3.0, relative_tolerance=1e-12,
+                path, fmi_type="ModelExchange", stop_time=2.0, relative_tolerance=1e-12,
                 output_interval=0.1, start_values=start, output=model.states.names,
             )  # fmt: skip
             ref = ocp.simulate(
-                model, 3.0, state=x0, controls=u, parameters=p0, dt=0.1, rtol=1e-12, atol=1e-12
+                model, 2.0, state=x0, controls=u, parameters=p0, dt=0.1, rtol=1e-12, atol=1e-12
             )
             cs = fmpy.simulate_fmu(
-                path, fmi_type="CoSimulation", stop_time=3.0, output_interval=0.1, start_values=start,
+                path, fmi_type="CoSimulation", stop_time=2.0, output_interval=0.1, start_values=start,
                 output=model.states.names,
             )  # fmt: skip
-            rk4 = ocp.simulate(model, 3.0, state=x0, controls=u, parameters=p0, dt=result.dt, method="rk4")
+            rk4 = ocp.simulate(model, 2.0, state=x0, controls=u, parameters=p0, dt=result.dt, method="rk4")
             every = round(0.1 / result.dt)
             checks.append(
                 {

@@ -742,21 +742,21 @@ def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch):
 
 
 def test_the_sweep_api_keeps_partial_results_on_interrupt_on_the_compiled_path(monkeypatch):
-    from ocp.steady import batch, sweeping
+    from ocp.steady import compiled_batch, sweeping
 
     monkeypatch.setenv("OCP_COMPILED_TRIM", "1")
     calls = []
-    real = batch.compiled_point
+    real = compiled_batch.assemble
 
-    def interrupted_after_two(model, cond):
+    def interrupted_after_two(model, cond, *solved):
         calls.append(cond)
         if len(calls) == 3:
             raise KeyboardInterrupt
-        point = real(model, cond)
+        point = real(model, cond, *solved)
         assert point is not None and point.compiled
         return point
 
-    monkeypatch.setattr(batch, "compiled_point", interrupted_after_two)
+    monkeypatch.setattr(compiled_batch, "assemble", interrupted_after_two)
     with pytest.raises(sweeping.SweepInterrupted) as info:
         ocp.sweep("beaver", grid={"speed": [40.0, 42.0, 44.0, 46.0]})
     partial = info.value.result

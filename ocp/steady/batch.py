@@ -7,8 +7,8 @@ block of points, and one stacked linear solve, instead of one call per point. Ea
 follows exactly its own iteration (its own step, its own halvings, its own stop), so its answer is
 the one :func:`ocp.steady.solver.solve_condition` gives alone; points that do not converge, or
 whose condition is not square, go on to the IPOPT NLP one by one, as a single trim would. Points
-the compiled trim (:mod:`ocp.steady.compiled_trim`) covers are solved by it first, as a single
-trim would be.
+the compiled trim covers are solved by it first, batched the same way
+(:mod:`ocp.steady.compiled_batch`), as a single trim would be.
 """
 
 from __future__ import annotations
@@ -22,10 +22,11 @@ from ocp.core.cache import cached
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
+from ocp.steady.compiled_batch import compiled_block
 from ocp.steady.compiled_trim import prepare_for_many
 from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
 from ocp.steady.result import TrimPoint
-from ocp.steady.solver import compiled_point, finish, prepare
+from ocp.steady.solver import finish, prepare
 
 BLOCK = 32  # points per mapped evaluation
 
@@ -56,8 +57,7 @@ def _block(model: Model, conditions, out: list) -> None:
     trim covers and solves one by one (appended as they finish while no point before them waits),
     the others by batched Newton, then IPOPT."""
     held: list = []  # after the first condition the compiled trim leaves: points in order, None to solve
-    for cond in conditions:
-        point = compiled_point(model, cond)
+    for cond, point in zip(conditions, compiled_block(model, conditions), strict=True):
         if point is not None and not held:
             out.append(point)
         else:

@@ -75,6 +75,8 @@ class CompiledTrim:
 
     def __init__(self, library: Path, names: dict[str, str], outputs: str):
         self.library = library
+        self._names = dict(names)
+        self._outputs_name = outputs
         load = lambda name: BufferedFunction(ca.external(name, str(library)))  # noqa: E731
         self._guess = {kind: load(f"{name}_guess") for kind, name in names.items()}
         self.step = {kind: load(f"{name}_step") for kind, name in names.items()}
@@ -82,6 +84,11 @@ class CompiledTrim:
 
     def kinds(self) -> tuple[str, ...]:
         return tuple(self._guess)
+
+    def external(self, role: str, kind: str | None = None) -> ca.Function:
+        """The library's Function of ``role`` ("guess" or "step" of a kind, or "outputs")."""
+        name = self._outputs_name if role == "outputs" else f"{self._names[kind]}_{role}"
+        return ca.external(name, str(self.library))
 
     def guess(self, kind: str, condition: np.ndarray, p: np.ndarray) -> np.ndarray:
         return self._guess[kind](condition, p)[0].copy()

@@ -226,6 +226,18 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
 SOLVED = ("Solve_Succeeded", "Newton_Converged")
 
 
+def compiled_setup(model: Model, kind: str, cond: TrimCondition):
+    """(NLP, lbx, ubx, p, NLP parameters) of a condition of a compiled kind (SI)."""
+    problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
+                                      per_thread=True)  # fmt: skip
+    lbx, ubx = lbx.copy(), ubx.copy()
+    for index, value in zip(given, (cond.speed, cond.altitude, cond.heading, cond.climb_angle, cond.turn_rate),
+                            strict=False):  # fmt: skip
+        lbx[index] = ubx[index] = value
+    p = model.parameter_array(dict(cond.parameters))
+    return problem, lbx, ubx, p, np.concatenate([p, (1.0,)])
+
+
 def _template(model: Model, kind: str):
     """The NLP and bounds of the conditions of a compiled kind, and the indices of what each
     condition gives (speed, altitude, heading, climb angle, and the turn rate of a coordinated one)."""
@@ -248,14 +260,7 @@ def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
     fast = compiled_trim(model, kind) if kind is not None else None
     if fast is None:
         return None
-    problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
-                                      per_thread=True)  # fmt: skip
-    lbx, ubx = lbx.copy(), ubx.copy()
-    for index, value in zip(given, (cond.speed, cond.altitude, cond.heading, cond.climb_angle, cond.turn_rate),
-                            strict=False):  # fmt: skip
-        lbx[index] = ubx[index] = value
-    p = model.parameter_array(dict(cond.parameters))
-    pars = np.concatenate([p, (1.0,)])
+    problem, lbx, ubx, p, pars = compiled_setup(model, kind, cond)
     z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
     prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
     try:
@@ -276,7 +281,9 @@ def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
     return point
 
 
-def _trim_point(model, prepared: Prepared, z, stats, elapsed, method, compiled=None) -> TrimPoint:
+def _trim_point(
+    model, prepared: Prepared, z, stats, elapsed, method, compiled=None, residual_values=None, y_values=None
+) -> TrimPoint:
     """The TrimPoint of the answer ``z`` (SI), judged: its steady residuals evaluated with CasADi,
     its outputs too (or with ``compiled`` = (kind, CompiledTrim), the same expressions compiled
     and checked against CasADi when built)."""
@@ -284,9 +291,12 @@ def _trim_point(model, prepared: Prepared, z, stats, elapsed, method, compiled=N
     lbx, ubx = prepared.lbx, prepared.ubx
     nx, nu = problem.nx, problem.nu
     x, u, aux = z[:nx], z[nx : nx + nu], z[nx + nu :]
-    with np.errstate(all="ignore"):
-        residual_values = _buffered(problem, "residuals", problem.residual_function)(z / problem.scale, pars)
-        residual_values = residual_values[0].copy()
+    if residual_values is None:  # else evaluated by the caller with the same function, batched
+        with np.errstate(all="ignore"):
+            residual_values = _buffered(problem, "residuals", problem.residual_function)(
+                z / problem.scale, pars
+            )
+            residual_values = residual_values[0].copy()
     residual_list = residual_values.tolist()
     residuals = dict(zip(problem.constraint_names, residual_list, strict=True))
     if residual_list:  # NaN when any residual is not finite
@@ -295,7 +305,9 @@ def _trim_point(model, prepared: Prepared, z, stats, elapsed, method, compiled=N
     else:
         max_residual = 0.0
     status = stats.get("return_status", "unknown")
-    if compiled is not None:
+    if y_values is not None:
+        pass
+    elif compiled is not None:
         y_values = compiled[1].outputs(x, u, p)
     else:
         y_values = _buffered(model, "trim_outputs", model.output_function)(x, u, p)[0].copy()
