@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import os
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -20,6 +21,10 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import interleaved_medians, print_table, write_record
+
+# the compiled trim (ocp.steady.compiled_trim) is built at the first trim and cached, as after a
+# first large sweep: the timings are those of a session that has it
+os.environ.setdefault("OCP_COMPILED_TRIM", "1")
 
 import ocp
 

@@ -23,9 +23,26 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import interleaved_medians, print_table, write_record
 
+# the compiled trim (ocp.steady.compiled_trim) is built at the first trim and cached, as after a
+# first large sweep: the timings are those of a session that has it
+os.environ.setdefault("OCP_COMPILED_TRIM", "1")
+
 import ocp
 
 FT = 0.3048
+
+
+def python_path(fn):
+    """``fn`` with the compiled trim switched off: the Python Newton path."""
+
+    def run():
+        os.environ["OCP_COMPILED_TRIM"] = "0"
+        try:
+            fn()
+        finally:
+            os.environ["OCP_COMPILED_TRIM"] = "1"
+
+    return run
 
 
 def our_cases() -> dict:
@@ -35,6 +52,11 @@ def our_cases() -> dict:
     sweep_f16 = (lambda: ocp.sweep(f16, {"speed": speeds}, altitude=3000.0), len(speeds))
     return {
         "f16 level trim (newton)": (lambda: ocp.trim(f16, 502 * FT), 1, "502 ft/s, sea level"),
+        "f16 level trim (newton, python path)": (
+            python_path(lambda: ocp.trim(f16, 502 * FT)),
+            1,
+            "not compiled",
+        ),
         "f16 level trim (ipopt)": (lambda: ocp.trim(f16, 502 * FT, method="ipopt"), 1, "the NLP path"),
         "f16 coordinated turn (newton)": (lambda: ocp.trim(f16, 502 * FT, turn_rate=turn), 1, "10 deg/s"),
         "f16 coordinated turn (ipopt)": (
@@ -43,6 +65,11 @@ def our_cases() -> dict:
             "",
         ),
         "beaver level trim (newton)": (lambda: ocp.trim(beaver, 45.0, altitude=609.6), 1, "45 m/s, 2000 ft"),
+        "beaver level trim (newton, python path)": (
+            python_path(lambda: ocp.trim(beaver, 45.0, altitude=609.6)),
+            1,
+            "not compiled",
+        ),
         "beaver level trim (ipopt)": (lambda: ocp.trim(beaver, 45.0, altitude=609.6, method="ipopt"), 1, ""),
         "f16 sweep, per point": (*sweep_f16, "41 speeds, 3000 m, each from the physics guess"),
     }

@@ -43,8 +43,7 @@ def solve_conditions(
     message); ``stop()`` returning True ends the work early. Points are appended to ``out`` (a new
     list by default) as each finishes, so an interrupt leaves the caller every finished point."""
     out = [] if out is None else out
-    if len(conditions) > 1:
-        prepare_for_many(model)  # many points: build the compiled trim now if it is not cached
+    prepare_for_many(model, len(conditions))  # many points: build the compiled trim now if not cached
     for start in range(0, len(conditions), BLOCK):
         if stop is not None and stop():
             break

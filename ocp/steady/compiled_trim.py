@@ -12,11 +12,12 @@ Its answer is not trusted by itself: :mod:`ocp.steady.solver` evaluates the stea
 every compiled answer with CasADi and checks its limits, and hands a condition the compiled solver
 refuses to the Python path, which gives the diagnosis.
 
-When it is built: the library of a model is compiled (with ``$CC``, default ``cc``) the first time a
-process trims that model repeatedly (the third trim, or a sweep), and loaded from the cache after
-that, also by other processes. ``OCP_COMPILED_TRIM`` = ``0`` turns it off, ``1`` compiles at the
-first trim; ``OCP_CACHE_DIR`` chooses the cache folder (default ``$XDG_CACHE_HOME/ocp`` or
-``~/.cache/ocp``). Without a compiler, or when a build fails, the Python path serves as before.
+When it is built: the library of a model is compiled (with ``$CC``, default ``cc``; seconds) when a
+process has trimmed that model REPEATS_BEFORE_BUILD times, or at the start of a sweep of
+SWEEP_POINTS_TO_BUILD points or more, and loaded from the cache after that, also by other
+processes. ``OCP_COMPILED_TRIM`` = ``0`` turns it off, ``1`` builds at the first trim;
+``OCP_CACHE_DIR`` chooses the cache folder (default ``$XDG_CACHE_HOME/ocp`` or ``~/.cache/ocp``).
+Without a compiler, or when a build fails, the Python path serves as before.
 """
 
 from __future__ import annotations
@@ -40,8 +41,11 @@ from ocp.steady.condition import TrimCondition
 from ocp.steady.symbolic_trim import guess_function, square_problem, step_function
 
 KINDS = ("coordinated", "straight")
-REPEATS_BEFORE_BUILD = 2
-"""Trims of a model a process makes before its library is compiled (the next one compiles)."""
+REPEATS_BEFORE_BUILD = 200
+"""Trims of a model a process makes before its library is compiled (the next one compiles): the
+build takes seconds (about 8 s for the F-16 here), which a few trims would not win back."""
+SWEEP_POINTS_TO_BUILD = 1000
+"""Points of a sweep (or of a parallel sweep's piece) from which its start builds the library."""
 _LOCK = threading.Lock()
 
 
@@ -134,10 +138,12 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
     return loaded if kind in loaded.kinds() else None
 
 
-def prepare_for_many(model: Model) -> None:
-    """A sweep is about to trim many points: let the next :func:`compiled_trim` build at once."""
-    state = cached(model, "compiled_trim_state", dict)
-    state["uses"] = max(state.get("uses", 0), REPEATS_BEFORE_BUILD)
+def prepare_for_many(model: Model, count: int) -> None:
+    """``count`` trims are about to follow: from SWEEP_POINTS_TO_BUILD on, let the next
+    :func:`compiled_trim` build at once."""
+    if count >= SWEEP_POINTS_TO_BUILD:
+        state = cached(model, "compiled_trim_state", dict)
+        state["uses"] = max(state.get("uses", 0), REPEATS_BEFORE_BUILD)
 
 
 def cache_dir() -> Path:

@@ -33,6 +33,7 @@ from ocp.core.limits import MAX_SWEEP_POINTS, check_count
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.steady.batch import BLOCK, solve_conditions
+from ocp.steady.compiled_trim import prepare_for_many
 from ocp.steady.condition import CONDITION_UNITS, make_condition
 from ocp.steady.result import TrimPoint
 from ocp.steady.sweep_parallel import run_pieces, stop_requested
@@ -241,6 +242,7 @@ def sweep(
     total = len(conditions)
     with interrupts.recording():
         if executor is None:
+            prepare_for_many(model, total)
             points: list[TrimPoint] = []
             try:
                 for start in range(0, total, BLOCK):
