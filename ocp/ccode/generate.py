@@ -117,6 +117,9 @@ class CodegenResult:
     compiler: list[str] | None
     wall_time_s: float
 
+    def __repr__(self) -> str:
+        return f"<CodegenResult {self.model}: {len(self.files)} files in {self.out_dir}>"
+
     @property
     def library(self) -> Path | None:
         return self.files.get("library")

@@ -33,11 +33,21 @@ def build_parser() -> argparse.ArgumentParser:
     from ocp.cli.parser import OneLineParser
 
     parser = OneLineParser(prog="ocp", description="Aircraft trim, linearization, optimal maneuvers, C code.")
+    parser.add_argument("--version", action="version", version=f"ocp {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     for name in COMMAND_MODULES:
         importlib.import_module(f"ocp.cli.{name}_command").add_parser(sub)
     return parser
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("ocp-flight")
+    except PackageNotFoundError:
+        return "(not installed)"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -364,6 +364,14 @@ class Model(metaclass=_ModelMeta):
         drop = {"_symbolic", "dynamics", "output_function", "dynamics_and_outputs", CACHE_ATTRIBUTE}
         return {k: v for k, v in self.__dict__.items() if k not in drop}
 
+    def __repr__(self) -> str:
+        layout = getattr(self, "layout", None)
+        where = f", {layout} layout" if layout else ""
+        return (
+            f"<{type(self).__name__} '{self.name}': {len(self.states)} states, {len(self.controls)} controls, "
+            f"{len(self.parameters)} parameters, {len(self.outputs)} outputs{where}>"
+        )
+
     def summary(self) -> dict:
         """What results record about the model (name, description, source); a model adds its
         options (data set, variant)."""

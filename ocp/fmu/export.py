@@ -60,6 +60,10 @@ class FmuResult:
     check: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
 
+    def __repr__(self) -> str:
+        kinds = "+".join(self.kinds)
+        return f"<FmuResult {self.model}: FMI {self.fmi_version}.0 {kinds}, {self.variables} variables, {self.path}>"
+
     def to_dict(self) -> dict:
         return {
             "path": str(self.path),

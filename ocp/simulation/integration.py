@@ -44,6 +44,11 @@ class SimulationResult:
     wall_time_s: float
     info: dict = field(default_factory=dict)
 
+    def __repr__(self) -> str:
+        t = self.time
+        span = f"{t[0]:g} to {t[-1]:g} s" if len(t) else "no samples"
+        return f"<SimulationResult {self.model}: {span}, {len(t)} samples, {self.method}>"
+
     def final_state(self) -> dict[str, float]:
         return {k: float(v[-1]) for k, v in self.states.items()}
 

@@ -49,6 +49,16 @@ class TrimPoint:
     )
     _model: Model | None = field(default=None, repr=False, compare=False)
 
+    def __repr__(self) -> str:
+        verdict = "success" if self.success else "FAILED"
+        if self.success and self.within_envelope is False:
+            verdict += ", outside the envelope"
+        how = f"{self.method}, compiled" if self.compiled else self.method
+        return (
+            f"<TrimPoint {self.model} at {self.condition.describe()}: {verdict} ({self.status}, {how}), "
+            f"max residual {self.max_residual:.2g}>"
+        )
+
     @property
     def within_envelope(self) -> bool | None:
         """True when every state, control and output lies inside the model's data envelope; None

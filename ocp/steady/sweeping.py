@@ -51,6 +51,13 @@ class SweepResult:
     interrupted: bool = False
     planned: int | None = None  # grid points of the whole sweep (None: as many as ``points``)
 
+    def __repr__(self) -> str:
+        names = ", ".join(f"{k} ({len(v)})" for k, v in self.grid.items())
+        state = "" if self.complete else ", interrupted"
+        return (
+            f"<SweepResult {self.model} over {names}: {self.succeeded} of {len(self.points)} trimmed{state}>"
+        )
+
     @property
     def succeeded(self) -> int:
         return sum(p.success for p in self.points)
