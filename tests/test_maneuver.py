@@ -521,6 +521,18 @@ def test_maneuver_from_dict_with_units_and_objectives():
     assert sol.final_time == pytest.approx(2.5, abs=1e-5) and sol.resimulation is None
 
 
+def test_toml_inf_is_an_open_side_as_the_text_inf():
+    import tomllib
+
+    from ocp.maneuvers.from_dict import _quantity
+
+    table = tomllib.loads("a = [-inf, 3.0]\nb = inf")
+    assert [_quantity(v, "m/s", "bounds.v") for v in table["a"]] == [-math.inf, 3.0]
+    assert _quantity(table["b"], "m", "x") == _quantity("inf", "m", "x") == math.inf
+    with pytest.raises(ocp.InputError, match="not a finite number"):
+        _quantity(float("nan"), "m", "x")
+
+
 def test_maneuver_from_dict_with_trim_points_and_guess():
     # minimum energy x'' = u from rest to rest over d = 1 m in T = 3 s: u = 2/3 - 4 t / 9,
     # int u^2 dt = 12 d^2 / T^3 = 4/9; the start point's control equals the optimum's u(0)

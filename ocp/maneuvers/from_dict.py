@@ -2,7 +2,7 @@
 
 Schema (every key optional unless marked; numbers are SI, or strings with a unit such as ``"20km"``,
 ``"8deg"``, ``"250kt"``, ``"30deg/s"``, parsed by :func:`ocp.core.units.parse_quantity` against the
-variable's unit; ``"inf"`` / ``"-inf"`` for an open side of a range)::
+variable's unit; ``"inf"`` / ``"-inf"``, or TOML's own ``inf`` / ``-inf``, for an open side of a range)::
 
     parameters = {mass = 2200}             # model parameter overrides
     scales = {h = "5km", time = 100}       # nominal magnitudes for scaling, by name
@@ -113,6 +113,8 @@ def _unit(model: Model, name: str) -> str:
 def _quantity(text, unit: str | None, what: str) -> float:
     if isinstance(text, str) and text.strip().lower() in OPEN:
         return OPEN[text.strip().lower()]
+    if isinstance(text, float) and math.isinf(text):  # TOML's own inf, as "inf"
+        return text
     if isinstance(text, bool) or not isinstance(text, int | float | str):
         raise ScenarioError(f"{what}: expected a number or a quantity string, got {shorten(text)}")
     return parse_quantity(text, unit, what=what)
