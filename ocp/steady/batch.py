@@ -56,11 +56,11 @@ def _block(model: Model, conditions, out: list) -> None:
     trim covers and solves one by one (appended as they finish while no point before them waits),
     the others by batched Newton, then IPOPT."""
     held: list = []  # after the first condition the compiled trim leaves: points in order, None to solve
-    for cond, point in zip(conditions, compiled_block(model, conditions), strict=True):
+    for cond, (point, tried) in zip(conditions, compiled_block(model, conditions), strict=True):
         if point is not None and not held:
             out.append(point)
         else:
-            held.append((cond, point))
+            held.append((cond, point, tried))
     if not held:
         return
     position = 0
@@ -74,17 +74,18 @@ def _block(model: Model, conditions, out: list) -> None:
             if point is None:
                 break
 
-    _python_block(model, [cond for cond, point in held if point is None], emit)
-    out.extend(point for _, point in held[position:])
+    _python_block(model, [(cond, tried) for cond, point, tried in held if point is None], emit)
+    out.extend(point for _, point, _ in held[position:])
 
 
 def _python_block(model: Model, conditions, emit) -> None:
-    """Batched Newton, then IPOPT, for ``conditions``; ``emit(point)`` for each, in order."""
-    prepared = [prepare(model, cond) for cond in conditions]
+    """Batched Newton, then IPOPT, for ``conditions`` = [(condition, whether the compiled Newton ran
+    on it)]: IPOPT at once for those, as a single trim does; ``emit(point)`` for each, in order."""
+    prepared = [prepare(model, cond) for cond, _ in conditions]
     newton: list = [None] * len(prepared)
     groups: dict = {}
-    for k, pr in enumerate(prepared):
-        if not pr.invalid and pr.square:
+    for k, (pr, (_, tried)) in enumerate(zip(prepared, conditions, strict=True)):
+        if not pr.invalid and pr.square and not tried:
             groups.setdefault((id(pr.problem), pr.free.tobytes()), []).append(k)
     for members in groups.values():
         for k, result in zip(members, _newton_block([prepared[k] for k in members]), strict=True):

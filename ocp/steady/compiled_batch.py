@@ -33,9 +33,9 @@ def _mapped(owner, key: str, function) -> BufferedFunction:
     )
 
 
-def compiled_block(model: Model, conditions: Sequence) -> Iterator[TrimPoint | None]:
-    """For each condition in order (at most BLOCK of them): its TrimPoint by the compiled path, or
-    None when the compiled path does not cover or does not solve it."""
+def compiled_block(model: Model, conditions: Sequence) -> Iterator[tuple[TrimPoint | None, bool]]:
+    """For each condition in order (at most BLOCK of them): (its TrimPoint by the compiled path or
+    None, whether the compiled Newton ran), as :func:`ocp.steady.solver.compiled_attempt`."""
     kinds = [covered_kind(model, cond) for cond in conditions]
     results: dict[int, tuple] = {}
     for kind in set(kinds) - {None}:
@@ -45,13 +45,16 @@ def compiled_block(model: Model, conditions: Sequence) -> Iterator[TrimPoint | N
         members = [k for k, kk in enumerate(kinds) if kk == kind]
         results.update(zip(members, _solve(model, kind, fast, [conditions[k] for k in members]), strict=True))
     for k, cond in enumerate(conditions):
-        solved = results.get(k)
-        yield None if solved is None else assemble(model, cond, *solved)
+        if k not in results:
+            yield None, False
+            continue
+        solved = results[k]
+        yield (None, True) if solved is None else (assemble(model, cond, *solved), True)
 
 
 def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, residuals, outputs):
     """The judged TrimPoint of one solved point (None when the judgement fails: the Python path
-    then trims it again and explains)."""
+    then explains)."""
     problem, lbx, ubx, p, pars = setup
     prepared = Prepared(cond, problem, z, p, pars, lbx, ubx, False)
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}

@@ -84,19 +84,20 @@ def solve_condition(
 ) -> TrimPoint:
     """Solve a validated :class:`TrimCondition` (optionally warm-started from ``guess``) by Newton
     (square systems) or IPOPT; see :func:`trim` for ``method``."""
+    tried = False  # the compiled Newton ran and did not trim it: the same Newton would not either
     if method != "ipopt" and guess is None:
-        point = compiled_point(model, cond)
+        point, tried = compiled_attempt(model, cond)
         if point is not None:
             return point
     prepared = prepare(model, cond, guess)
     if prepared.invalid:
         return prepared.invalid_point(model)
+    if method == "newton" and not prepared.square:
+        raise TrimError(prepared.not_square_message(model))
     newton = None
-    if method != "ipopt" and prepared.square:
+    if prepared.square and (method == "newton" or (method == "auto" and not tried)):
         newton = newton_solve(prepared.problem, prepared.z0 / prepared.problem.scale, prepared.lbs, prepared.ubs,
                               prepared.pars)  # fmt: skip
-    elif method == "newton":
-        raise TrimError(prepared.not_square_message(model))
     return finish(model, prepared, newton, method)
 
 
@@ -252,14 +253,16 @@ def _template(model: Model, kind: str):
     return problem, lbx, ubx, given
 
 
-def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
-    """The trim by the compiled solver (:mod:`ocp.steady.compiled_trim`) when it covers ``cond``
-    and its answer passes the same checks as any other (residuals evaluated here, with CasADi);
-    None to take the Python path, which also diagnoses what the compiled solver refuses."""
+def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | None, bool]:
+    """(the trim by the compiled Newton, whether it ran): the TrimPoint when the compiled path
+    (:mod:`ocp.steady.compiled_trim`) covers ``cond`` and its answer passes the same checks as any
+    other (residuals evaluated here, with CasADi); else None, for the Python path, which diagnoses
+    what the compiled Newton did not trim (with IPOPT at once when it ran: Newton's iterations from
+    the same guess would not trim it either)."""
     kind = covered_kind(model, cond)
     fast = compiled_trim(model, kind) if kind is not None else None
     if fast is None:
-        return None
+        return None, False
     problem, lbx, ubx, p, pars = compiled_setup(model, kind, cond)
     z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
     prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
@@ -268,17 +271,17 @@ def compiled_point(model: Model, cond: TrimCondition) -> TrimPoint | None:
             fast.step[kind], z0 / problem.scale, prepared.lbs, prepared.ubs, pars
         )
     except RuntimeError:  # the compiled step failed: the Python path decides
-        return None
+        return None, True
     if not converged:
-        return None
+        return None, True
     z = zs * problem.scale
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}
     try:
         point = _trim_point(model, prepared, z, stats, elapsed, "newton", (kind, fast))
     except TrimError:
-        return None
+        return None, True
     point.compiled = True
-    return point
+    return point, True
 
 
 def _trim_point(
