@@ -21,7 +21,7 @@ from ocp.core.errors import CodegenError, InputError
 from ocp.core.registry import load_model
 from ocp.fmu.check import FmiLibrary
 
-OK, ERROR = 0, 3
+OK, DISCARD, ERROR = 0, 2, 3
 
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
@@ -147,9 +147,10 @@ def test_wrong_vector_length_and_unknown_log_category_fail(library):
     fmi.free(c)
 
 
-def test_a_state_the_model_cannot_evaluate_is_an_error_not_a_nan(library):
-    """An integrator handing Model Exchange a state at zero speed: the derivatives are not finite,
-    so the call fails with a message naming the state instead of returning NaN."""
+def test_a_state_the_model_cannot_evaluate_is_discarded_not_a_nan(library):
+    """An integrator handing Model Exchange a state at zero speed: no NaN but Discard (the
+    standard's status for a function outside its domain) with a message naming the state, and the
+    instance goes on with a state it can evaluate."""
     model = load_model("beaver")
     fmi, c = _fresh(library, cosimulation=False)
     assert fmi.initialize(c) == OK
@@ -158,8 +159,16 @@ def test_a_state_the_model_cannot_evaluate_is_an_error_not_a_nan(library):
     states = (ctypes.c_double * len(x))(*x)
     assert fmi.call("SetContinuousStates", ctypes.c_void_p(c), states, ctypes.c_size_t(len(x))) == OK
     status, _ = fmi.derivatives(c, len(x))
-    assert status == ERROR
-    assert "is not finite at t=0 s" in fmi.messages[-1][2]
+    assert status == DISCARD
+    assert "'V' = 0 at t=0 s is outside its range" in fmi.messages[-1][2]
+    good = model.state_array({"V": 45.0})
+    states = (ctypes.c_double * len(good))(*good)
+    assert fmi.call("SetContinuousStates", ctypes.c_void_p(c), states, ctypes.c_size_t(len(good))) == OK
+    status, xdot = fmi.derivatives(c, len(good))
+    assert status == OK
+    assert np.allclose(
+        xdot, np.asarray(model.dynamics(good, model.control_array({}), model.parameter_array())).ravel()
+    )
     fmi.free(c)
 
 
@@ -373,3 +382,85 @@ def test_interrupt_during_compilation_stops_the_compiler_and_writes_nothing(tmp_
     time.sleep(0.5)
     for p in compilers:
         assert not p.is_running() or p.status() == psutil.STATUS_ZOMBIE
+
+
+def test_a_step_that_would_take_too_long_is_refused(library):
+    fmi, c = _fresh(library)
+    assert fmi.initialize(c) == OK
+    assert fmi.do_step(c, 0.0, 1e17) == ERROR
+    assert "at most 1e+06 per call" in fmi.messages[-1][2]
+    fmi.free(c)
+
+
+def test_a_failed_step_leaves_the_instance_at_its_time_and_state(library):
+    """A step that runs into the Euler singularity fails, and the instance reads as it was at the
+    communication point (time, states, and derivatives of those states), not half-way."""
+    model = load_model("beaver")
+    r = _refs(model)
+    theta, q = r["x"] + model.states.names.index("theta"), r["x"] + model.states.names.index("q")
+    fmi, c = _fresh(library)
+    assert fmi.set_real(c, [theta, q], [np.radians(85.0), 0.5]) == OK
+    assert fmi.initialize(c) == OK
+    _, before = fmi.get_real(c, list(range(r["x"], r["u"])))
+    assert fmi.do_step(c, 0.0, 1.0) == ERROR and "singularity" in fmi.messages[-1][2]
+    status, after = fmi.get_real(c, [0, *range(r["x"], r["u"])])
+    assert status == OK and after[0] == 0.0
+    nx = len(model.states)
+    assert np.array_equal(after[1 : 1 + nx], before[:nx])  # the states at t = 0
+    x = after[1 : 1 + nx]
+    expected = np.asarray(model.dynamics(x, model.control_array({}), model.parameter_array())).ravel()
+    assert np.allclose(after[1 + nx :], expected, rtol=1e-12, atol=1e-12)  # derivatives of those states
+    fmi.free(c)
+
+
+def test_a_tiny_step_still_integrates(library):
+    model = load_model("beaver")
+    fmi, c = _fresh(library)
+    assert fmi.initialize(c) == OK
+    _, before = fmi.get_real(c, [1])
+    assert fmi.do_step(c, 0.0, 1e-11) == OK
+    _, after = fmi.get_real(c, [0, 1])
+    xdot = np.asarray(
+        model.dynamics(model.states.defaults, model.control_array({}), model.parameter_array())
+    ).ravel()
+    assert after[0] == 1e-11 and after[1] - before[0] == pytest.approx(1e-11 * float(xdot[0]), rel=1e-3)
+    fmi.free(c)
+
+
+def test_unavailable_status_is_discard_and_the_instance_goes_on(library):
+    result, binary = library
+    if result.fmi_version == 3:  # FMI 3.0 has no status functions: DoStep returns what they gave
+        assert not hasattr(ctypes.CDLL(str(binary)), "fmi3GetRealStatus")
+        return
+    fmi, c = _fresh(library)
+    assert fmi.initialize(c) == OK
+    value = ctypes.c_double()
+    assert (
+        fmi.call("GetRealStatus", ctypes.c_void_p(c), 0, ctypes.byref(value)) == DISCARD
+    )  # fmi2DoStepStatus
+    assert (
+        fmi.call("GetRealStatus", ctypes.c_void_p(c), 2, ctypes.byref(value)) == OK
+    )  # fmi2LastSuccessfulTime
+    assert fmi.do_step(c, 0.0, 0.1) == OK
+    me = fmi.instantiate(result.guid, cosimulation=False, name="me")
+    assert fmi.call("GetRealStatus", ctypes.c_void_p(me), 2, ctypes.byref(value)) == ERROR
+    fmi.free(me)
+    fmi.free(c)
+
+
+def test_only_the_fmi_and_model_functions_are_exported(library):
+    _, binary = library
+    lib = ctypes.CDLL(str(binary))
+    assert not hasattr(lib, "ocp_setup") and not hasattr(lib, "ocp_do_step")
+    assert hasattr(lib, "beaver_dynamics")
+
+
+def test_messages_with_percent_signs_reach_the_logger_intact(library):
+    result, binary = library
+    fmi = FmiLibrary(binary, result.fmi_version)
+    c = fmi.instantiate(result.guid, cosimulation=True, name="100% test")
+    assert fmi.do_step(c, 0.0, 0.1) == ERROR
+    assert "illegal call sequence" in fmi.messages[-1][2]
+    assert not fmi.instantiate("{wrong}", cosimulation=True)
+    assert "(%s)" not in fmi.messages[-1][2] and result.guid in fmi.messages[-1][2]
+    fmi.free(c)

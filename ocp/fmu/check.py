@@ -42,7 +42,10 @@ class FmiLibrary:
         self.lib = ctypes.CDLL(str(binary))
         self.messages: list[tuple[int, str, str]] = []
         if fmi_version == 2:
-            self._logger = FMI2_LOGGER(lambda env, name, status, cat, msg: self._log(status, cat, msg))
+            # an FMI 2.0 message is a printf format: with no arguments, '%%' is a percent sign
+            self._logger = FMI2_LOGGER(
+                lambda env, name, status, cat, msg: self._log(status, cat, (msg or b"").replace(b"%%", b"%"))
+            )
             self._callbacks = Fmi2CallbackFunctions(self._logger, None, None, None, None)
         else:
             self._logger = FMI3_LOGGER(lambda env, status, cat, msg: self._log(status, cat, msg))

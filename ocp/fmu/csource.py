@@ -124,9 +124,11 @@ def build_description(identifier: str, sources: list[str], fmi_version: int) -> 
     """``sources/buildDescription.xml`` (FMI 3.0 format, also read for FMI 2.0.4 FMUs)."""
     root = ET.Element("fmiBuildDescription", fmiVersion="3.0" if fmi_version == 3 else "2.0")
     config = ET.SubElement(root, "BuildConfiguration", modelIdentifier=identifier)
-    files = ET.SubElement(config, "SourceFileSet", language="C99")
+    files = ET.SubElement(config, "SourceFileSet", language="C99", compilerOptions="-fvisibility=hidden")
     for name in sources:
         ET.SubElement(files, "SourceFile", name=name)
+    # with hidden visibility, CasADi's switch keeps the model's generated functions exported
+    ET.SubElement(files, "PreprocessorDefinition", name="GCC_HASCLASSVISIBILITY")
     ET.SubElement(config, "Library", name="m")
     ET.indent(root, space="  ")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"

@@ -21,6 +21,7 @@ from ocp.fmu.units import derivative_unit, fmi_unit, unit_definition
 LOG_CATEGORIES = {
     "logStatusError": "errors: illegal calls, bad values, states the model cannot evaluate",
     "logStatusWarning": "warnings",
+    "logStatusDiscard": "a state the model cannot evaluate (the integrator may shorten its step)",
     "logCalls": "every call of an FMI function",
 }
 IN_FLIGHT_NOTE = "In flight only: no ground reactions, flat non-rotating Earth."

@@ -251,7 +251,17 @@ def _suffix() -> str:
 
 
 def _compile(compiler: list[str], sources: list[Path], binary: Path) -> None:
-    command = [*compiler, "-O2", "-fPIC", "-shared", *shlex.split(os.environ.get("CFLAGS", ""))]
+    # the FMI functions and the model's own generated functions are exported; the core's are not, so
+    # that FMUs loaded into one process (also with RTLD_GLOBAL) never bind each other's internals
+    command = [
+        *compiler,
+        "-O2",
+        "-fPIC",
+        "-shared",
+        "-fvisibility=hidden",
+        "-DGCC_HASCLASSVISIBILITY",  # CasADi's switch: its generated functions stay exported
+        *shlex.split(os.environ.get("CFLAGS", "")),
+    ]
     command += ["-o", str(binary), *map(str, sources), "-lm"]
     run_compiler(command, sources[0].parent, binary, "the FMU sources")
 

@@ -30,6 +30,19 @@ fmi2Status ocp_fmi2_not_supported(void *c, const char *function, const char *why
 FMI2_EXPORT const char *fmi2GetTypesPlatform(void) { return "default"; }
 FMI2_EXPORT const char *fmi2GetVersion(void) { return "2.0"; }
 
+/* A message before there is an instance: formatted here, '%' doubled, as fmi2_log does. */
+static void early_log(fmi2CallbackLogger logger, fmi2ComponentEnvironment env, const char *name, const char *text) {
+    char escaped[512];
+    size_t j = 0;
+    if (!logger) return;
+    for (size_t i = 0; text[i] != '\0' && j + 2 < sizeof escaped; ++i) {
+        if (text[i] == '%') escaped[j++] = '%';
+        escaped[j++] = text[i];
+    }
+    escaped[j] = '\0';
+    logger(env, name, fmi2Error, "logStatusError", escaped);
+}
+
 FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
                                           fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                                           fmi2Boolean visible, fmi2Boolean loggingOn) {
@@ -39,36 +52,35 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
     fmi2ComponentEnvironment env = functions ? functions->componentEnvironment : NULL;
     const char *name = instanceName ? instanceName : "";
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
-        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: unknown fmuType %d", (int)fmuType);
+        early_log(logger, env, name, "fmi2Instantiate: unknown fmuType (0 model exchange, 1 co-simulation)");
         return NULL;
     }
 #if !OCP_HAS_MODEL_EXCHANGE
     if (fmuType == fmi2ModelExchange) {
-        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: this FMU is co-simulation only");
+        early_log(logger, env, name, "fmi2Instantiate: this FMU is co-simulation only");
         return NULL;
     }
 #endif
 #if !OCP_HAS_CO_SIMULATION
     if (fmuType == fmi2CoSimulation) {
-        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: this FMU is model exchange only");
+        early_log(logger, env, name, "fmi2Instantiate: this FMU is model exchange only");
         return NULL;
     }
 #endif
     if (fmuGUID == NULL || strcmp(fmuGUID, OCP_GUID) != 0) {
-        if (logger)
-            logger(env, name, fmi2Error, "logStatusError",
-                   "fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml (%s)", OCP_GUID);
+        early_log(logger, env, name, "fmi2Instantiate: the GUID does not match this FMU's modelDescription.xml (" OCP_GUID ")");
         return NULL;
     }
     Fmi2Instance *c;
-    if (functions && functions->allocateMemory) c = functions->allocateMemory(1, sizeof *c);
-    else c = calloc(1, sizeof *c);
+    int own = !(functions && functions->allocateMemory && functions->freeMemory); /* the master's pair, or ours */
+    c = own ? calloc(1, sizeof *c) : functions->allocateMemory(1, sizeof *c);
     if (c == NULL) {
-        if (logger) logger(env, name, fmi2Error, "logStatusError", "fmi2Instantiate: out of memory");
+        early_log(logger, env, name, "fmi2Instantiate: out of memory");
         return NULL;
     }
     if (functions) c->callbacks = *functions;
     else memset(&c->callbacks, 0, sizeof c->callbacks);
+    c->own_memory = own;
     ocp_setup(&c->core, name, fmuType == fmi2CoSimulation, fmi2_log, env);
     c->core.log_calls = 0;
     c->core.log_warnings = loggingOn ? 1 : 0;
@@ -78,8 +90,8 @@ FMI2_EXPORT fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuT
 FMI2_EXPORT void fmi2FreeInstance(fmi2Component c) {
     if (c == NULL) return;
     Fmi2Instance *inst = (Fmi2Instance *)c;
-    if (inst->callbacks.freeMemory && inst->callbacks.allocateMemory) inst->callbacks.freeMemory(inst);
-    else free(inst);
+    if (inst->own_memory) free(inst);
+    else inst->callbacks.freeMemory(inst);
 }
 
 FMI2_EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,

@@ -55,6 +55,7 @@ typedef struct {
 typedef struct {
     OcpInstance core;
     fmi2CallbackFunctions callbacks;
+    int own_memory; /* allocated with calloc (not the master's allocateMemory) */
 } Fmi2Instance;
 
 #define CORE(c) (&((Fmi2Instance *)(c))->core)

@@ -85,38 +85,48 @@ FMI2_EXPORT fmi2Status fmi2CancelStep(fmi2Component c) {
     return not_supported(c, "fmi2CancelStep", "steps are never asynchronous");
 }
 
+/* Status the slave cannot give is fmi2Discard (FMI 2.0 §4.2.3), not an error: the instance goes on. */
+static fmi2Status no_status(fmi2Component c, const char *function, const char *why) {
+    if (c == NULL) return fmi2Error;
+    CS_ONLY(c, function);
+    ocp_warning(CORE(c), "%s: %s", function, why);
+    return fmi2Discard;
+}
+
 FMI2_EXPORT fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
     (void)s;
     (void)value;
-    return not_supported(c, "fmi2GetStatus", "steps are never asynchronous");
+    return no_status(c, "fmi2GetStatus", "steps are never asynchronous: no pending status");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     if (c == NULL) return fmi2Error;
+    CS_ONLY(c, "fmi2GetRealStatus");
     if (s == fmi2LastSuccessfulTime && value != NULL) {
         *value = CORE(c)->time;
         return fmi2OK;
     }
-    return not_supported(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is reported");
+    return no_status(c, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is reported");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
     (void)s;
     (void)value;
-    return not_supported(c, "fmi2GetIntegerStatus", "no integer status");
+    return no_status(c, "fmi2GetIntegerStatus", "no integer status");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
     if (c == NULL) return fmi2Error;
+    CS_ONLY(c, "fmi2GetBooleanStatus");
     if (s == fmi2Terminated && value != NULL) {
         *value = fmi2False;
         return fmi2OK;
     }
-    return not_supported(c, "fmi2GetBooleanStatus", "only fmi2Terminated is reported");
+    return no_status(c, "fmi2GetBooleanStatus", "only fmi2Terminated is reported");
 }
 
 FMI2_EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
     (void)s;
     (void)value;
-    return not_supported(c, "fmi2GetStringStatus", "no string status");
+    return no_status(c, "fmi2GetStringStatus", "no string status");
 }

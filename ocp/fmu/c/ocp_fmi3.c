@@ -21,7 +21,9 @@ fmi3Status ocp_fmi3_not_supported(void *c, const char *function, const char *why
 static Fmi3Instance *instantiate(const char *function, fmi3String name, fmi3String token, int cosimulation,
                                  fmi3Boolean loggingOn, fmi3InstanceEnvironment env, fmi3LogMessageCallback log) {
     if (token == NULL || strcmp(token, OCP_GUID) != 0) {
-        if (log) log(env, fmi3Error, "logStatusError", "the instantiation token does not match this FMU's modelDescription.xml");
+        if (log)
+            log(env, fmi3Error, "logStatusError",
+                "the instantiation token does not match this FMU's modelDescription.xml (" OCP_GUID ")");
         return NULL;
     }
     if ((cosimulation && !OCP_HAS_CO_SIMULATION) || (!cosimulation && !OCP_HAS_MODEL_EXCHANGE)) {

@@ -32,6 +32,18 @@ int ocp_error(OcpInstance *c, const char *format, ...) {
     return OCP_ERROR;
 }
 
+/* A state the model cannot evaluate: Discard (the standard's status for a function outside its
+ * domain, so that an integrator can shorten its step); the instance stays usable. The message is
+ * kept for a caller that turns it into an error (initialization). */
+static int ocp_discard(OcpInstance *c, const char *format, ...) {
+    va_list args;
+    va_start(args, format);
+    vsnprintf(c->message, sizeof c->message, format, args);
+    va_end(args);
+    if (c->log) c->log(c, OCP_DISCARD, "logStatusDiscard", c->message);
+    return OCP_DISCARD;
+}
+
 void ocp_warning(OcpInstance *c, const char *format, ...) {
     if (!c->log_warnings) return;
     va_list args;
@@ -86,14 +98,18 @@ int ocp_set_logging(OcpInstance *c, const char *function, int on, size_t n, cons
         c->log_calls = c->log_warnings = on ? 1 : 0;
         return OCP_OK;
     }
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n; ++i) { /* every name checked before any is applied */
         const char *name = categories[i] ? categories[i] : "";
-        if (strcmp(name, "logCalls") == 0) c->log_calls = on ? 1 : 0;
-        else if (strcmp(name, "logStatusWarning") == 0) c->log_warnings = on ? 1 : 0;
-        else if (strcmp(name, "logStatusError") == 0) continue; /* errors are always logged */
-        else return ocp_error(c, "%s: unknown log category '%s'; allowed: logStatusError, logStatusWarning, logCalls",
-                              function, name);
+        if (strcmp(name, "logCalls") != 0 && strcmp(name, "logStatusWarning") != 0 &&
+            strcmp(name, "logStatusError") != 0 && strcmp(name, "logStatusDiscard") != 0)
+            return ocp_error(c, "%s: unknown log category '%s'; allowed: logStatusError, logStatusWarning, "
+                                "logStatusDiscard, logCalls",
+                             function, name);
     }
+    for (size_t i = 0; i < n; ++i) {
+        if (strcmp(categories[i], "logCalls") == 0) c->log_calls = on ? 1 : 0;
+        if (strcmp(categories[i], "logStatusWarning") == 0) c->log_warnings = on ? 1 : 0;
+    } /* errors and discards are always logged */
     return OCP_OK;
 }
 
@@ -119,11 +135,21 @@ static const char *ocp_first_nonfinite(const double *v, int n, const char *const
 
 /* The wind-axis layout's attitude rates divide by cos(theta): within the margin of theta = +/-90
  * deg the state is refused, as ocp.simulate refuses it. */
-static int ocp_singular(OcpInstance *c, const double *x, double t) {
+static int ocp_singular_state(const double *x) {
+#if OCP_EULER_THETA >= 0
+    return !(fabs(cos(x[OCP_EULER_THETA])) > OCP_EULER_MARGIN_SIN);
+#else
+    (void)x;
+    return 0;
+#endif
+}
+
+static int ocp_singular(OcpInstance *c, const double *x, double t, int discard) {
 #if OCP_EULER_THETA >= 0
     double theta = x[OCP_EULER_THETA];
-    if (!(fabs(cos(theta)) > OCP_EULER_MARGIN_SIN))
-        return ocp_error(c, "theta = %.4g deg at t=%g s is within %g deg of the Euler-angle singularity (theta = "
+    int (*report)(OcpInstance *, const char *, ...) = discard ? ocp_discard : ocp_error;
+    if (ocp_singular_state(x))
+        return report(c, "theta = %.4g deg at t=%g s is within %g deg of the Euler-angle singularity (theta = "
                             "+/-90 deg) of the wind-axis layout, where the attitude rates are undefined; export "
                             "the quaternion layout (ocp.load_model('%s', layout='quaternion'))",
                          theta * 57.29577951308232, t, OCP_EULER_MARGIN_DEG, OCP_MODEL_NAME);
@@ -131,13 +157,18 @@ static int ocp_singular(OcpInstance *c, const double *x, double t) {
     (void)x;
     (void)t;
     (void)c;
+    (void)discard;
 #endif
     return OCP_OK;
 }
 
 int ocp_derivatives(OcpInstance *c) {
     if (c->xdot_valid) return OCP_OK;
-    if (ocp_singular(c, c->x, c->time) != OCP_OK) return OCP_ERROR;
+    for (int i = 0; i < OCP_NX; ++i)
+        if (!(c->x[i] >= OCP_X_MIN[i] && c->x[i] <= OCP_X_MAX[i]))
+            return ocp_discard(c, "state '%s' = %g at t=%g s is outside its range [%g, %g]", OCP_X_NAMES[i], c->x[i],
+                               c->time, OCP_X_MIN[i], OCP_X_MAX[i]);
+    if (ocp_singular(c, c->x, c->time, 1) != OCP_OK) return OCP_DISCARD;
     c->arg[0] = c->x;
     c->arg[1] = c->u;
     c->arg[2] = c->p;
@@ -145,9 +176,9 @@ int ocp_derivatives(OcpInstance *c) {
     if (OCP_DYNAMICS(c->arg, c->res, c->iw, c->w, 0) != 0)
         return ocp_error(c, "the dynamics could not be evaluated at t=%g s", c->time);
     if (!ocp_all_finite(c->xdot, OCP_NX))
-        return ocp_error(c, "the derivative of '%s' is not finite at t=%g s: the state is outside what the model "
-                            "can evaluate (check the start values and inputs)",
-                         ocp_first_nonfinite(c->xdot, OCP_NX, OCP_X_NAMES), c->time);
+        return ocp_discard(c, "the derivative of '%s' is not finite at t=%g s: the state is outside what the model "
+                              "can evaluate (check the start values and inputs)",
+                           ocp_first_nonfinite(c->xdot, OCP_NX, OCP_X_NAMES), c->time);
     c->xdot_valid = 1;
     return OCP_OK;
 }
@@ -257,27 +288,35 @@ int ocp_enter_initialization(OcpInstance *c, const char *function) {
 
 int ocp_exit_initialization(OcpInstance *c, const char *function) {
     if (!ocp_allowed(c, function, OCP_INITIALIZATION)) return OCP_ERROR;
-    if (ocp_derivatives(c) != OCP_OK || ocp_outputs(c) != OCP_OK) return OCP_ERROR;
+    int status = ocp_derivatives(c);
+    if (status == OCP_DISCARD) return ocp_error(c, "%s: the start values: %s", function, c->message);
+    if (status != OCP_OK || ocp_outputs(c) != OCP_OK) return OCP_ERROR;
     c->state = c->cosimulation ? OCP_STEP_COMPLETE : OCP_EVENT;
     return OCP_OK;
 }
 
 int ocp_do_step(OcpInstance *c, const char *function, double t, double h) {
     if (!ocp_allowed(c, function, OCP_STEP_COMPLETE)) return OCP_ERROR;
-    if (!isfinite(t) || !isfinite(h) || h <= 0.0)
+    if (!isfinite(t) || !isfinite(h) || h <= 0.0 || !isfinite(t + h))
         return ocp_error(c, "%s: the communication step must be positive and finite, got %g s at t=%g s", function,
                          h, t);
-    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(c->time)) + 1e-6 * h)
+    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(c->time)) + 1e-6 * (h < OCP_DT ? h : OCP_DT))
         return ocp_error(c, "%s: the communication point %.12g s is not the instance's time %.12g s", function, t,
                          c->time);
     if (c->stop_time_defined && t + h > c->stop_time * (1.0 + 1e-12) + 1e-12)
         return ocp_error(c, "%s: the step to %.12g s passes the stop time %.12g s given at setup", function, t + h,
                          c->stop_time);
     double full = floor(h / OCP_DT + 1e-9);
-    double rest = h - full * OCP_DT;
+    if (full > OCP_MAX_SUBSTEPS)
+        return ocp_error(c, "%s: a communication step of %g s is %.3g RK4 steps of %g s; at most %g per call: "
+                            "give a shorter communication step",
+                         function, h, full, OCP_DT, (double)OCP_MAX_SUBSTEPS);
     long steps = (long)full;
-    if (rest <= 1e-9 * OCP_DT) rest = 0.0;
-    double xnext[OCP_DIM(OCP_NX)];
+    double rest = h - full * OCP_DT;
+    if (steps > 0 && rest <= 1e-9 * OCP_DT) rest = 0.0; /* round-off of a whole number of steps */
+    if (steps == 0) rest = h;
+    double start[OCP_DIM(OCP_NX)], xnext[OCP_DIM(OCP_NX)];
+    for (int i = 0; i < OCP_NX; ++i) start[i] = c->x[i];
     for (long k = 0; k <= steps; ++k) {
         double dt = k < steps ? OCP_DT : rest;
         if (dt <= 0.0) continue;
@@ -286,11 +325,18 @@ int ocp_do_step(OcpInstance *c, const char *function, double t, double h) {
         c->arg[2] = c->p;
         c->arg[3] = &dt;
         c->res[0] = xnext;
-        if (OCP_RK4_STEP(c->arg, c->res, c->iw, c->w, 0) != 0 || !ocp_all_finite(xnext, OCP_NX))
-            return ocp_error(c, "%s: the state is not finite after an RK4 step of %g s at t=%.12g s "
-                                "(the inputs or the start values leave what the model can evaluate)",
-                             function, dt, t + (double)k * OCP_DT);
-        if (ocp_singular(c, xnext, t + (double)k * OCP_DT + dt) != OCP_OK) return OCP_ERROR;
+        int failed = OCP_RK4_STEP(c->arg, c->res, c->iw, c->w, 0) != 0 || !ocp_all_finite(xnext, OCP_NX);
+        if (failed || ocp_singular_state(xnext)) {
+            for (int i = 0; i < OCP_NX; ++i) c->x[i] = start[i]; /* the instance stays at t */
+            c->xdot_valid = c->y_valid = 0;
+            if (failed)
+                return ocp_error(c, "%s: the state is not finite after an RK4 step of %g s at t=%.12g s (the "
+                                    "inputs or the start values leave what the model can evaluate); the instance "
+                                    "stays at t=%.12g s",
+                                 function, dt, t + (double)k * OCP_DT, t);
+            ocp_singular(c, xnext, t + (double)k * OCP_DT + dt, 0);
+            return OCP_ERROR;
+        }
         for (int i = 0; i < OCP_NX; ++i) c->x[i] = xnext[i];
     }
     c->time = t + h;

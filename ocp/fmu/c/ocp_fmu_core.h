@@ -34,6 +34,7 @@ enum {
     OCP_ERRORED = 1 << 6
 };
 #define OCP_ANY_STATE 0x7f
+#define OCP_MAX_SUBSTEPS 1000000 /* RK4 steps one co-simulation step may take (seconds of work) */
 
 #define OCP_DIM(n) ((n) > 0 ? (n) : 1)
 #define OCP_MAX2(a, b) ((a) > (b) ? (a) : (b))
@@ -57,6 +58,7 @@ struct OcpInstance {
     double xdot[OCP_DIM(OCP_NX)];
     double y[OCP_DIM(OCP_NY)];
     int xdot_valid, y_valid; /* the derivatives and outputs belong to the current x, u, p */
+    char message[512];       /* the last Discard's reason */
     OcpLogFunction log;      /* set by the interface layer */
     void *environment;       /* the master's environment pointer */
     void *callbacks;         /* interface-specific (FMI 2.0 callback functions) */
