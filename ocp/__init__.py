@@ -79,6 +79,7 @@ __all__ = [
     "available_models",
     "codegen",
     "export_fmu",
+    "inputs",
     "linearize",
     "load_compiled",
     "load_model",
@@ -90,7 +91,15 @@ __all__ = [
 ]
 
 
+#: public submodules, loaded on first use too: ``ocp.inputs.doublet(...)``
+_SUBMODULES = {"inputs": "ocp.simulation.inputs"}
+
+
 def __getattr__(name: str):
+    if name in _SUBMODULES:
+        value = importlib.import_module(_SUBMODULES[name])
+        globals()[name] = value
+        return value
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'ocp' has no attribute '{name}'")
@@ -100,7 +109,7 @@ def __getattr__(name: str):
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | set(_SUBMODULES))
 
 
 if TYPE_CHECKING:  # the same names, for type checkers and editors
@@ -126,6 +135,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
     from ocp.maneuvers.problem import Maneuver
     from ocp.maneuvers.solution import ManeuverSolution
     from ocp.scenario.loader import run_scenario
+    from ocp.simulation import inputs
     from ocp.simulation.integration import SimulationResult, simulate
     from ocp.steady.condition import TrimCondition
     from ocp.steady.result import TrimPoint

@@ -1,8 +1,12 @@
-"""``ocp simulate MODEL --duration SECONDS ...``: integrate a model from a named state."""
+"""``ocp simulate MODEL --duration SECONDS ...``: integrate a model from a named state or from a
+trim (``--from-trim`` with the flags of ``ocp trim``), with constant controls or test inputs
+(``--input elevator=doublet:2deg:1s:1s``) added to them."""
 
 from __future__ import annotations
 
 from ocp.cli.common import parse_assignments, positive_seconds, print_json, writable_path
+from ocp.cli.condition_args import add_condition_arguments, condition_from_args, condition_given
+from ocp.core.errors import InputError
 
 
 def add_parser(sub) -> None:
@@ -18,6 +22,22 @@ def add_parser(sub) -> None:
     )
     p.add_argument("--control", nargs="+", action="extend", metavar="NAME=VALUE", help="constant controls")
     p.add_argument("--set", nargs="+", action="extend", metavar="PARAM=VALUE", help="model parameters")
+    p.add_argument(
+        "--from-trim",
+        action="store_true",
+        help="start from a trim at the condition the trim flags give (as 'ocp trim' takes them); "
+        "--state and --control then change it",
+    )
+    p.add_argument(
+        "--input",
+        nargs="+",
+        action="extend",
+        metavar="CONTROL=KIND:ARGS",
+        help="a test input added to a control: step:AMPLITUDE[:START], pulse:AMPLITUDE:START:WIDTH, "
+        "doublet:AMPLITUDE:START:WIDTH, ramp:RATE[:START[:STOP]], sweep:AMPLITUDE:F0:F1:START:DURATION "
+        "(amplitudes in the control's unit or with one, 2deg; times in s; frequencies in Hz)",
+    )
+    add_condition_arguments(p, skip=("parameters",))
     p.add_argument(
         "--method", choices=["cvodes", "rk4"], default="cvodes", help="integrator (default cvodes)"
     )
@@ -42,6 +62,13 @@ def run(args) -> int:
     state = parse_assignments(args.state, model.states, "--state")
     controls = parse_assignments(args.control, model.controls, "--control")
     params = parse_assignments(args.set, model.parameters, "--set")
+    if args.from_trim:
+        point = _trim(args, model, params)
+        state = {**point.state, **state}
+        controls = {**point.controls, **controls}
+    elif condition_given(args):
+        raise InputError("the trim flags (--speed, --altitude, ...) set the start of --from-trim; add it")
+    controls = _with_inputs(model, controls, args.input)
     result = simulate(model, duration, state, controls, params, method=args.method, dt=dt)
     if csv_path:
         result.to_csv(csv_path)
@@ -55,3 +82,39 @@ def run(args) -> int:
             if path:
                 print(f"{label}: {path}")
     return 0
+
+
+def _trim(args, model, params):
+    from ocp.core.errors import TrimError
+    from ocp.steady.solver import trim
+
+    kwargs, _ = condition_from_args(args, model)
+    if params:
+        kwargs["parameters"] = params
+    try:
+        return trim(model, **kwargs)
+    except TrimError as exc:
+        raise InputError(f"--from-trim: {exc}") from None
+
+
+def _with_inputs(model, controls: dict, specs) -> dict:
+    """The controls with each ``--input CONTROL=KIND:ARGS`` added to its value (constant, or the
+    trim's), as functions of time."""
+    from ocp.simulation.inputs import parse_input
+
+    out = dict(controls)
+    seen = set()
+    for item in specs or []:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep or not text.strip():
+            raise InputError(
+                f"--input: expected CONTROL=KIND:ARGS (e.g. elevator=doublet:2deg:1s:1s), got '{item}'"
+            )
+        var = model.controls[name]  # an unknown name is an error naming the controls
+        if name in seen:
+            raise InputError(f"--input: control '{name}' is given twice")
+        seen.add(name)
+        signal = parse_input(text, var.unit, f"--input {name}")
+        out[name] = signal.on(out.get(name, var.default))
+    return out

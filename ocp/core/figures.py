@@ -54,12 +54,15 @@ def plot_time_series(
     min_span: dict | None = None,
     title: str | None = None,
 ) -> Path:
-    """One panel per named series (states by default) of a simulation or trajectory result.
+    """One panel per named series of a simulation or trajectory result: by default the states, then
+    the controls that change during the run (the inputs, drawn as held steps in another colour).
 
     ``min_span`` ({name: SI value}) keeps a panel's vertical range at least that wide, so that a
     series that stays constant (a verified trim) is drawn flat instead of magnifying round-off."""
     series = {**result.states, **result.controls, **result.outputs}
-    names = names or list(result.states)
+    if not names:
+        varying = [n for n, v in result.controls.items() if len(v) and np.ptp(np.asarray(v, dtype=float)) > 0]
+        names = list(result.states) + varying
     for n in names:
         if n not in series:
             raise InputError(f"cannot plot unknown series '{n}'; allowed: {', '.join(series)}")
@@ -68,7 +71,11 @@ def plot_time_series(
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.4 * rows), sharex=True, squeeze=False)
     for ax, name in zip(axes.flat, names, strict=False):
         values, unit = display(series[name], result.units.get(name, "-"))
-        ax.plot(result.time, values, lw=1.4)
+        if name in result.controls and name not in result.states:
+            ax.plot(result.time[: len(values)], values, lw=1.4, color="tab:orange", drawstyle="steps-post")
+            ax.set_title("input", fontsize=8, loc="right", color="tab:orange")
+        else:
+            ax.plot(result.time, values, lw=1.4)
         if min_span and name in min_span:
             half = 0.5 * display(np.array([min_span[name]]), result.units.get(name, "-"))[0][0]
             middle = 0.5 * (np.max(values) + np.min(values))
@@ -79,8 +86,11 @@ def plot_time_series(
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(names) :]:
         ax.set_visible(False)
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
+    for col in range(cols):  # the lowest panel of each column carries the time axis
+        shown = [axes[r][col] for r in range(rows) if axes[r][col].get_visible()]
+        if shown:
+            shown[-1].set_xlabel("time [s]")
+            shown[-1].xaxis.set_tick_params(labelbottom=True)
     fig.suptitle(title or f"{result.model}: simulation")
     fig.tight_layout()
     return save_figure(fig, path)

@@ -1,0 +1,73 @@
+"""Test inputs (``ocp.inputs``, ``ocp simulate --from-trim --input``): the signals have their
+defining values, the command adds them to the trim's controls, and bad specifications are
+one-line errors."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import ocp
+
+
+def test_signals_have_their_defining_values():
+    d = ocp.inputs.doublet(2.0, start=1.0, width=0.5)
+    assert [d(t) for t in (0.9, 1.0, 1.4, 1.5, 1.9, 2.0)] == [0.0, 2.0, 2.0, -2.0, -2.0, 0.0]
+    assert [ocp.inputs.step(0.1, 5.0)(t) for t in (4.99, 5.0, 100.0)] == [0.0, 0.1, 0.1]
+    assert [ocp.inputs.pulse(3.0, 1.0, 1.0)(t) for t in (0.5, 1.5, 2.0)] == [0.0, 3.0, 0.0]
+    r = ocp.inputs.ramp(2.0, start=1.0, stop=3.0)
+    assert [r(t) for t in (0.0, 2.0, 3.0, 10.0)] == [0.0, 2.0, 4.0, 4.0]
+    s = ocp.inputs.frequency_sweep(1.0, 0.5, 1.5, start=0.0, duration=10.0)
+    # the phase 2 pi (f0 t + (f1 - f0) t^2 / (2 T)): at t = 1 s, 2 pi (0.5 + 0.05) = 2 pi 0.55
+    assert s(1.0) == pytest.approx(math.sin(2 * math.pi * 0.55)) and s(10.0) == 0.0
+    assert d.on(-0.02)(1.2) == pytest.approx(1.98)
+    with pytest.raises(ocp.InputError, match="start must be a time"):
+        ocp.inputs.step(1.0, -1.0)
+
+
+def _ocp(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "ocp", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_simulate_from_trim_with_a_doublet_adds_it_to_the_trim_elevator(tmp_path):
+    done = _ocp("simulate", "beaver", "--duration", "4", "--from-trim", "--speed", "45", "--altitude", "2000ft",
+                "--input", "elevator=doublet:2deg:1s:1s", "--json", cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    trim = ocp.trim("beaver", 45.0, altitude=609.6)
+    t = np.asarray(data["time"])
+    elevator = np.asarray(data["controls"]["elevator"])
+    base = trim.controls["elevator"]
+    expected = (
+        base
+        + np.where((t >= 1) & (t < 2), 1, 0) * math.radians(2)
+        - np.where((t >= 2) & (t < 3), 1, 0) * math.radians(2)
+    )
+    assert np.allclose(elevator, expected, atol=1e-12)
+    assert data["states"]["h"][0] == pytest.approx(609.6) and data["states"]["V"][0] == pytest.approx(45.0)
+    assert np.allclose(data["controls"]["manifold_pressure"], trim.controls["manifold_pressure"])
+    q = np.asarray(data["states"]["q"])
+    assert np.max(np.abs(q[t < 1.0])) < 1e-6 < np.max(np.abs(q[t > 1.1]))  # steady until the input
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--input", "elevator=wobble:1"], "unknown input 'wobble'"),
+        (["--input", "elevator=doublet:2deg"], "needs doublet:amplitude:start:width"),
+        (["--input", "trottle=step:0.1"], "unknown control 'trottle'"),
+        (["--input", "elevator=step:1deg", "elevator=step:2deg"], "given twice"),
+        (["--input", "elevator"], "expected CONTROL=KIND:ARGS"),
+        (["--speed", "45"], "add it"),
+        (["--from-trim", "--speed", "5"], "--from-trim: cannot trim"),
+    ],
+)
+def test_bad_input_specifications_are_one_line_errors(tmp_path, args, message):
+    done = _ocp("simulate", "beaver", "--duration", "2", *args, cwd=tmp_path)
+    assert done.returncode == 2, done.stdout
+    assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
