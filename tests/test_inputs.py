@@ -71,3 +71,47 @@ def test_bad_input_specifications_are_one_line_errors(tmp_path, args, message):
     done = _ocp("simulate", "beaver", "--duration", "2", *args, cwd=tmp_path)
     assert done.returncode == 2, done.stdout
     assert message in done.stderr and len(done.stderr.strip().splitlines()) == 1
+
+
+def test_control_histories_from_csv_are_held_and_inputs_add_to_them(tmp_path):
+    (tmp_path / "c.csv").write_text(
+        "time [s],elevator [deg],manifold_pressure\n0,-1,23.6\n1,-3,23.6\n2,0.5,25\n"
+    )
+    model = ocp.load_model("beaver")
+    histories = ocp.inputs.from_csv(tmp_path / "c.csv", model.controls)
+    e = histories["elevator"]
+    assert [round(math.degrees(e(t)), 9) for t in (-1.0, 0.0, 0.99, 1.0, 1.5, 2.0, 50.0)] == [
+        -1,
+        -1,
+        -1,
+        -3,
+        -3,
+        0.5,
+        0.5,
+    ]
+    done = _ocp("simulate", "beaver", "--duration", "3", "--from-trim", "--speed", "45", "--controls-csv", "c.csv",
+                "--input", "elevator=step:1deg:2.5s", "--json", cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    data = json.loads(done.stdout)
+    t, elevator = np.asarray(data["time"]), np.degrees(data["controls"]["elevator"])
+    expected = np.select([t < 1, t < 2, t < 2.5], [-1.0, -3.0, 0.5], 1.5)
+    assert np.allclose(elevator, expected, atol=1e-9)
+    assert data["controls"]["manifold_pressure"][-1] == pytest.approx(25.0)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("time,elevatr\n0,1\n", "unknown control 'elevatr'"),
+        ("t,elevator\n0,1\n", "the first column must be 'time'"),
+        ("time,elevator\n1,0\n0,0\n", "times must increase"),
+        ("time,elevator\n0\n", "1 values for 2 columns"),
+        ("time,elevator\n", "at least one row"),
+        ("time,elevator\n0,abc\n", "'abc' is not a number"),
+    ],
+)
+def test_bad_control_csvs_are_one_line_errors(tmp_path, text, message):
+    (tmp_path / "c.csv").write_text(text)
+    done = _ocp("simulate", "beaver", "--duration", "1", "--controls-csv", "c.csv", cwd=tmp_path)
+    assert done.returncode == 2 and message in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1

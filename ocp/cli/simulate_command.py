@@ -37,6 +37,12 @@ def add_parser(sub) -> None:
         "doublet:AMPLITUDE:START:WIDTH, ramp:RATE[:START[:STOP]], sweep:AMPLITUDE:F0:F1:START:DURATION "
         "(amplitudes in the control's unit or with one, 2deg; times in s; frequencies in Hz)",
     )
+    p.add_argument(
+        "--controls-csv",
+        metavar="FILE",
+        help="control histories: a CSV with a time column and control columns ('elevator [deg]'), each value "
+        "held until the next row; --input signals are added to them",
+    )
     add_condition_arguments(p, skip=("parameters",))
     p.add_argument(
         "--method", choices=["cvodes", "rk4"], default="cvodes", help="integrator (default cvodes)"
@@ -68,6 +74,10 @@ def run(args) -> int:
         controls = {**point.controls, **controls}
     elif condition_given(args):
         raise InputError("the trim flags (--speed, --altitude, ...) set the start of --from-trim; add it")
+    if args.controls_csv:
+        from ocp.simulation.inputs import from_csv
+
+        controls = {**controls, **from_csv(args.controls_csv, model.controls)}
     controls = _with_inputs(model, controls, args.input)
     result = simulate(model, duration, state, controls, params, method=args.method, dt=dt)
     if csv_path:
@@ -116,5 +126,8 @@ def _with_inputs(model, controls: dict, specs) -> dict:
             raise InputError(f"--input: control '{name}' is given twice")
         seen.add(name)
         signal = parse_input(text, var.unit, f"--input {name}")
-        out[name] = signal.on(out.get(name, var.default))
+        base = out.get(name, var.default)
+        out[name] = (
+            (lambda b, sig: lambda t: b(t) + sig(t))(base, signal) if callable(base) else signal.on(base)
+        )
     return out

@@ -142,3 +142,55 @@ def parse_input(text: str, unit: str, what: str = "--input") -> Input:
                 parse_quantity(arg, target if target not in ("-", "-/s") else None, what=f"{what} {name}")
             )
     return function(*values)
+
+
+def from_csv(path, controls) -> dict[str, Callable[[float], float]]:
+    """Control histories from a CSV file: a ``time`` column (s) and one column per control, named
+    as the control, optionally with a unit (``elevator [deg]``); each value is held from its time
+    to the next row's (before the first row: the first value, after the last: the last).
+    ``controls`` is the model's control schema. Returns ``{name: t -> value}`` (SI)."""
+    import bisect
+    import csv
+    from pathlib import Path
+
+    from ocp.core.errors import shorten
+
+    path = Path(path)
+    shown = shorten(str(path))
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(
+            f"control CSV '{shown}' cannot be read: {getattr(exc, 'strerror', None) or exc}"
+        ) from None
+    rows = [r for r in rows if any(cell.strip() for cell in r)]
+    if len(rows) < 2:
+        raise InputError(f"control CSV '{shown}' needs a header (time, control names) and at least one row")
+    header = [cell.strip() for cell in rows[0]]
+    columns = []
+    for cell in header:
+        name, _, unit = cell.partition("[")
+        columns.append((name.strip(), unit.rstrip("]").strip() or None))
+    if columns[0][0] != "time":
+        raise InputError(f"control CSV '{shown}': the first column must be 'time' (s), got '{header[0]}'")
+    for name, _ in columns[1:]:
+        controls[name]  # an unknown name is an error naming the controls
+    times, values = [], [[] for _ in columns[1:]]
+    for k, row in enumerate(rows[1:], start=2):
+        if len(row) != len(columns):
+            raise InputError(f"control CSV '{shown}' line {k}: {len(row)} values for {len(columns)} columns")
+        t = parse_quantity(row[0].strip() + (columns[0][1] or ""), "s", what=f"control CSV line {k} time")
+        if times and t <= times[-1]:
+            raise InputError(
+                f"control CSV '{shown}' line {k}: times must increase, got {t:g} s after {times[-1]:g} s"
+            )
+        times.append(t)
+        for j, (name, unit) in enumerate(columns[1:]):
+            text = row[j + 1].strip() + (unit or "")
+            values[j].append(parse_quantity(text, controls[name].unit, what=f"control CSV line {k} {name}"))
+
+    def held(series):
+        return lambda t: series[max(0, bisect.bisect_right(times, float(t)) - 1)]
+
+    return {name: held(series) for (name, _), series in zip(columns[1:], values, strict=True)}
