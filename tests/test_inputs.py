@@ -115,3 +115,33 @@ def test_bad_control_csvs_are_one_line_errors(tmp_path, text, message):
     done = _ocp("simulate", "beaver", "--duration", "1", "--controls-csv", "c.csv", cwd=tmp_path)
     assert done.returncode == 2 and message in done.stderr, done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_a_scenario_simulate_task_takes_inputs(tmp_path):
+    (tmp_path / "s.toml").write_text(
+        '[[task]]\nkind = "simulate"\nname = "doublet"\nmodel = "beaver"\nduration = "3s"\n'
+        'state = { V = "45m/s", h = "600m" }\ncontrols = { elevator = "-1deg" }\n'
+        'inputs = { elevator = "doublet:2deg:1s:0.5s" }\nplot = false\n'
+    )
+    done = _ocp("run", "s.toml", "--out", "out", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    import csv
+
+    with open(tmp_path / "out" / "doublet.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    key = next(k for k in rows[0] if k.startswith("elevator"))
+    t = np.array([float(r[next(k for k in r if k.startswith("time"))]) for r in rows])
+    e = np.array([float(r[key]) for r in rows])
+    expected = math.radians(-1) + math.radians(2) * (
+        ((t >= 1) & (t < 1.5)) * 1.0 - ((t >= 1.5) & (t < 2)) * 1.0
+    )
+    assert np.allclose(e, expected, atol=1e-12)
+
+
+def test_a_scenario_input_that_is_not_understood_is_refused_before_anything_runs(tmp_path):
+    (tmp_path / "s.toml").write_text(
+        '[[task]]\nkind = "simulate"\nmodel = "beaver"\ninputs = { elevator = "doublet:2deg" }\n'
+    )
+    done = _ocp("run", "s.toml", "--out", "out", cwd=tmp_path)
+    assert done.returncode == 2 and "needs doublet:amplitude:start:width" in done.stderr
+    assert not (tmp_path / "out").exists()

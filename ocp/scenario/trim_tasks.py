@@ -24,7 +24,16 @@ from ocp.scenario.values import (
 
 TRIM_TASK_KEYS = COMMON_KEYS | set(TRIM_KEYS) | TRIM_OTHER | {"verify", "plot"}
 SWEEP_TASK_KEYS = COMMON_KEYS | set(TRIM_KEYS) | TRIM_OTHER | {"grid", "plot"}
-SIMULATE_TASK_KEYS = COMMON_KEYS | {"duration", "state", "controls", "parameters", "method", "dt", "plot"}
+SIMULATE_TASK_KEYS = COMMON_KEYS | {
+    "duration",
+    "state",
+    "controls",
+    "parameters",
+    "method",
+    "dt",
+    "plot",
+    "inputs",
+}
 
 
 def check_trim_task(task: dict, name: str):
@@ -155,6 +164,7 @@ def check_simulate_task(task: dict, name: str):
     check_time_grid(duration, dt, f"{where}.duration", f"{where}.dt")
     state = named_values(task.get("state", {}), model.states, f"{where}.state")
     controls = named_values(task.get("controls", {}), model.controls, f"{where}.controls")
+    controls = _with_inputs(model, controls, task.get("inputs", {}), f"{where}.inputs")
     params = named_values(task.get("parameters", {}), model.parameters, f"{where}.parameters")
     check_initial_altitude(model, model.state_array(state))
     model.parameter_array(params)
@@ -162,6 +172,29 @@ def check_simulate_task(task: dict, name: str):
     if method not in METHODS:
         raise ScenarioError(f"{where}.method: '{shorten(method)}' is not one of {', '.join(METHODS)}")
     return model, duration, state, controls, params, method, dt, flag(task, "plot", True, where)
+
+
+def _with_inputs(model, controls: dict, table, where: str) -> dict:
+    """``inputs = { elevator = "doublet:2deg:1s:1s" }``: test inputs (:mod:`ocp.simulation.inputs`)
+    added to the task's controls (or to the controls' defaults)."""
+    from ocp.core.errors import InputError
+    from ocp.simulation.inputs import parse_input
+
+    if not isinstance(table, dict):
+        raise ScenarioError(f'{where} must be a table of control = "kind:args", got {type(table).__name__}')
+    out = dict(controls)
+    for name, spec in table.items():
+        var = model.controls[name]  # an unknown name is an error naming the controls
+        if not isinstance(spec, str):
+            raise ScenarioError(
+                f'{where}.{name}: expected a text such as "doublet:2deg:1s:1s", got {shorten(spec)}'
+            )
+        try:
+            signal = parse_input(spec, var.unit, f"{where}.{name}")
+        except InputError as exc:
+            raise ScenarioError(str(exc)) from None
+        out[name] = signal.on(out.get(name, var.default))
+    return out
 
 
 def run_simulate_task(task: dict, out: Path, name: str) -> TaskResult:
