@@ -4,7 +4,6 @@ build description that rebuilds the binary from them on another platform."""
 
 from __future__ import annotations
 
-import json
 import math
 import xml.etree.ElementTree as ET
 from importlib import resources
@@ -33,6 +32,21 @@ def c_number(value: float) -> str:
     return repr(value)
 
 
+def c_string(text: str) -> str:
+    """A C string literal of ``text``: quotes and backslashes escaped, anything outside printable
+    ASCII as octal escapes of its UTF-8 bytes."""
+    out = []
+    for byte in str(text).encode("utf-8"):
+        ch = chr(byte)
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif 32 <= byte < 127 and ch != "?":  # "?" escaped: no trigraphs
+            out.append(ch)
+        else:
+            out.append(f"\\{byte:03o}")
+    return '"' + "".join(out) + '"'
+
+
 def _array(name: str, values) -> str:
     values = list(values) or [0.0]
     return f"static const double {name}[] = {{{', '.join(c_number(v) for v in values)}}};"
@@ -40,7 +54,7 @@ def _array(name: str, values) -> str:
 
 def _names(name: str, values: list[str]) -> str:
     values = values or [""]
-    return f"static const char *const {name}[] = {{{', '.join(json.dumps(v) for v in values)}}};"
+    return f"static const char *const {name}[] = {{{', '.join(c_string(v) for v in values)}}};"
 
 
 def model_header(
@@ -68,7 +82,7 @@ def model_header(
         "#include <math.h>",
         f'#include "{c_name}.h"',
         "",
-        f"#define OCP_GUID {json.dumps(guid)}",
+        f"#define OCP_GUID {c_string(guid)}",
         f"#define OCP_NX {len(states)}",
         f"#define OCP_NU {len(controls)}",
         f"#define OCP_NP {len(params)}",
@@ -116,7 +130,7 @@ def _singularity_macros(model: Model) -> list[str]:
         f"#define OCP_EULER_THETA {index} /* theta's index, or -1: no Euler singularity */",
         f"#define OCP_EULER_MARGIN_DEG {c_number(math.degrees(EULER_MARGIN))}",
         f"#define OCP_EULER_MARGIN_SIN {c_number(math.sin(EULER_MARGIN))}",
-        f"#define OCP_MODEL_NAME {json.dumps(model.name)}",
+        f"#define OCP_MODEL_NAME {c_string(model.name)}",
     ]
 
 

@@ -297,9 +297,7 @@ def _check(library: Path, pairs, model: Model) -> None:
 
 
 def _scale_of(model: Model, step_name: str) -> np.ndarray:
-    from ocp.steady.symbolic_trim import square_problem
-
-    problem, _, _ = square_problem(model, straight=step_name.endswith("_straight_step"))
+    problem = square_problem(model, straight=step_name.endswith("_straight_step"))[0]
     return problem.scale
 
 

@@ -42,18 +42,8 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     states, controls = model.states, model.controls
     nx, nu = len(states), len(controls)
     ix = states.index
-    fixed = {n: controls[n].default for n in controls.names if n not in model.default_trim_controls}
-    reference = make_condition(
-        model, speed=model.reference_speed or 100.0, turn_rate=None if straight else 0.0
-    )
-    lbx, ubx = bounds(model, reference, fixed)
+    problem, fixed, lbx, ubx = square_problem(model, straight)
     free = lbx != ubx
-    # steady rates, model states, Euler rates, climb, and the slip ball of a coordinated trim
-    equations = 6 + (nx - 12) + 3 + 1 + (0 if straight else 1)
-    problem = problem_for(model, Structure("euler", not straight, False, bool(free.sum() > equations)))
-    if int(free.sum()) != len(problem.constraint_names):
-        kind = "straight" if straight else "coordinated"
-        raise ModelError(f"model '{model.name}': its {kind} trim is not a square system; no trim solver")
     c = ca.SX.sym("condition", len(CONDITION))
     p = ca.SX.sym("p", len(model.parameters))
     V, h, gamma, omega, psi = (c[i] for i in range(len(CONDITION)))
@@ -105,8 +95,9 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
 
 
 def square_problem(model: Model, straight: bool = False):
-    """The trim NLP of a covered condition of the kind (as :mod:`ocp.steady.solver` builds it);
-    ModelError when it is not a square system."""
+    """(trim NLP, fixed controls, lbx, ubx) of a covered condition of the kind, as
+    :mod:`ocp.steady.solver` builds them (the bounds of the model's reference speed; the condition's
+    own numbers replace those it gives); ModelError when it is not a square system."""
     nx = len(model.states)
     fixed = {
         n: model.controls[n].default for n in model.control_names if n not in model.default_trim_controls
@@ -116,19 +107,21 @@ def square_problem(model: Model, straight: bool = False):
     )
     lbx, ubx = bounds(model, reference, fixed)
     free = lbx != ubx
+    # steady rates, model states, Euler rates, climb, and the slip ball of a coordinated trim
     equations = 6 + (nx - 12) + 3 + 1 + (0 if straight else 1)
     problem = problem_for(model, Structure("euler", not straight, False, bool(free.sum() > equations)))
     if int(free.sum()) != len(problem.constraint_names):
         kind = "straight" if straight else "coordinated"
         raise ModelError(f"model '{model.name}': its {kind} trim is not a square system; no trim solver")
-    return problem, fixed, free
+    return problem, fixed, lbx, ubx
 
 
 def step_function(model: Model, name: str, straight: bool = False) -> ca.Function:
     """``name(z_scaled, pars) -> (norm, dz)``: the largest scaled residual of the trim NLP at
     ``z_scaled`` and the Newton step of its free unknowns, ``J_free dz = -g`` (QR); ModelError when
     the kind's trim is not a square system."""
-    problem, _, free = square_problem(model, straight)
+    problem, _, lbx, ubx = square_problem(model, straight)
+    free = lbx != ubx
     zs = ca.MX.sym("z", int(free.size))
     pars = ca.MX.sym("pars", len(model.parameters) + 1)
     g, J = problem.newton_function(zs, pars)
@@ -140,7 +133,7 @@ def guess_function(model: Model, name: str, straight: bool = False) -> ca.Functi
     """``name(condition, p) -> z0``: the physics guess of (x, u, aux) in SI for the conditions of
     the kind, the same as :func:`ocp.steady.guess.initial_guess` (before clipping to the bounds);
     ModelError when the kind's trim is not a square system."""
-    _, fixed, _ = square_problem(model, straight)
+    _, fixed, _, _ = square_problem(model, straight)
     c = ca.SX.sym("condition", len(CONDITION))
     p = ca.SX.sym("p", len(model.parameters))
     V, h, gamma, omega, psi = (c[i] for i in range(len(CONDITION)))

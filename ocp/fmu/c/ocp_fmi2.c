@@ -217,14 +217,7 @@ FMI2_EXPORT fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x
 FMI2_EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     ME_ONLY(c, "fmi2GetDerivatives");
     ENTER(c, "fmi2GetDerivatives", OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
-    if (ocp_check_count(CORE(c), "fmi2GetDerivatives", nx, OCP_NX, "the derivative vector") != OCP_OK)
-        return fmi2Error;
-    if (nx > 0 && derivatives == NULL)
-        return (fmi2Status)ocp_error(CORE(c), "fmi2GetDerivatives: derivatives is NULL");
-    int status = ocp_derivatives(CORE(c));
-    if (status != OCP_OK) return (fmi2Status)status;
-    for (size_t i = 0; i < nx; ++i) derivatives[i] = CORE(c)->xdot[i];
-    return fmi2OK;
+    return (fmi2Status)ocp_get_vector(CORE(c), "fmi2GetDerivatives", OCP_DERIVATIVES, derivatives, nx);
 }
 
 FMI2_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
@@ -236,22 +229,13 @@ FMI2_EXPORT fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventInd
 FMI2_EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     ME_ONLY(c, "fmi2GetContinuousStates");
     ENTER(c, "fmi2GetContinuousStates", OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
-    if (ocp_check_count(CORE(c), "fmi2GetContinuousStates", nx, OCP_NX, "the state vector") != OCP_OK)
-        return fmi2Error;
-    if (nx > 0 && x == NULL) return (fmi2Status)ocp_error(CORE(c), "fmi2GetContinuousStates: x is NULL");
-    for (size_t i = 0; i < nx; ++i) x[i] = CORE(c)->x[i];
-    return fmi2OK;
+    return (fmi2Status)ocp_get_vector(CORE(c), "fmi2GetContinuousStates", OCP_STATES, x, nx);
 }
 
 FMI2_EXPORT fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
     ME_ONLY(c, "fmi2GetNominalsOfContinuousStates");
     ENTER(c, "fmi2GetNominalsOfContinuousStates", OCP_ANY_STATE);
-    if (ocp_check_count(CORE(c), "fmi2GetNominalsOfContinuousStates", nx, OCP_NX, "the nominal vector") != OCP_OK)
-        return fmi2Error;
-    if (nx > 0 && x_nominal == NULL)
-        return (fmi2Status)ocp_error(CORE(c), "fmi2GetNominalsOfContinuousStates: x_nominal is NULL");
-    for (size_t i = 0; i < nx; ++i) x_nominal[i] = OCP_X_NOMINAL[i];
-    return fmi2OK;
+    return (fmi2Status)ocp_get_vector(CORE(c), "fmi2GetNominalsOfContinuousStates", OCP_NOMINALS, x_nominal, nx);
 }
 
 /* ---------------------------------------------------------------------------------------------- */

@@ -231,14 +231,7 @@ FMI3_EXPORT fmi3Status fmi3SetContinuousStates(fmi3Instance c, const fmi3Float64
 FMI3_EXPORT fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 derivatives[], size_t n) {
     ME_ONLY(c, "fmi3GetContinuousStateDerivatives");
     ENTER(c, "fmi3GetContinuousStateDerivatives", OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
-    if (ocp_check_count(CORE(c), "fmi3GetContinuousStateDerivatives", n, OCP_NX, "the derivative vector") != OCP_OK)
-        return fmi3Error;
-    if (n > 0 && derivatives == NULL)
-        return (fmi3Status)ocp_error(CORE(c), "fmi3GetContinuousStateDerivatives: derivatives is NULL");
-    int status = ocp_derivatives(CORE(c));
-    if (status != OCP_OK) return (fmi3Status)status;
-    for (size_t i = 0; i < n; ++i) derivatives[i] = CORE(c)->xdot[i];
-    return fmi3OK;
+    return (fmi3Status)ocp_get_vector(CORE(c), "fmi3GetContinuousStateDerivatives", OCP_DERIVATIVES, derivatives, n);
 }
 
 FMI3_EXPORT fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 eventIndicators[], size_t n) {
@@ -250,21 +243,13 @@ FMI3_EXPORT fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 eventI
 FMI3_EXPORT fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
     ME_ONLY(c, "fmi3GetContinuousStates");
     ENTER(c, "fmi3GetContinuousStates", OCP_INITIALIZATION | OCP_EVENT | OCP_CONTINUOUS | OCP_TERMINATED | OCP_ERRORED);
-    if (ocp_check_count(CORE(c), "fmi3GetContinuousStates", n, OCP_NX, "the state vector") != OCP_OK) return fmi3Error;
-    if (n > 0 && x == NULL) return (fmi3Status)ocp_error(CORE(c), "fmi3GetContinuousStates: x is NULL");
-    for (size_t i = 0; i < n; ++i) x[i] = CORE(c)->x[i];
-    return fmi3OK;
+    return (fmi3Status)ocp_get_vector(CORE(c), "fmi3GetContinuousStates", OCP_STATES, x, n);
 }
 
 FMI3_EXPORT fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 nominals[], size_t n) {
     ME_ONLY(c, "fmi3GetNominalsOfContinuousStates");
     ENTER(c, "fmi3GetNominalsOfContinuousStates", OCP_ANY_STATE);
-    if (ocp_check_count(CORE(c), "fmi3GetNominalsOfContinuousStates", n, OCP_NX, "the nominal vector") != OCP_OK)
-        return fmi3Error;
-    if (n > 0 && nominals == NULL)
-        return (fmi3Status)ocp_error(CORE(c), "fmi3GetNominalsOfContinuousStates: nominals is NULL");
-    for (size_t i = 0; i < n; ++i) nominals[i] = OCP_X_NOMINAL[i];
-    return fmi3OK;
+    return (fmi3Status)ocp_get_vector(CORE(c), "fmi3GetNominalsOfContinuousStates", OCP_NOMINALS, nominals, n);
 }
 
 FMI3_EXPORT fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {

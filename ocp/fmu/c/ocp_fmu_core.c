@@ -258,6 +258,19 @@ int ocp_set_real(OcpInstance *c, const char *function, unsigned int vr, double v
     return OCP_OK;
 }
 
+int ocp_get_vector(OcpInstance *c, const char *function, int which, double *out, size_t n) {
+    static const char *const what[] = {"the state vector", "the derivative vector", "the nominal vector"};
+    if (ocp_check_count(c, function, n, OCP_NX, what[which]) != OCP_OK) return OCP_ERROR;
+    if (n > 0 && out == NULL) return ocp_error(c, "%s: the output array is NULL", function);
+    if (which == OCP_DERIVATIVES) {
+        int status = ocp_derivatives(c);
+        if (status != OCP_OK) return status;
+    }
+    const double *source = which == OCP_STATES ? c->x : which == OCP_DERIVATIVES ? c->xdot : OCP_X_NOMINAL;
+    for (size_t i = 0; i < n; ++i) out[i] = source[i];
+    return OCP_OK;
+}
+
 int ocp_set_states(OcpInstance *c, const char *function, const double *x, size_t n) {
     if (!ocp_allowed(c, function, OCP_EVENT | OCP_CONTINUOUS)) return OCP_ERROR;
     if (ocp_check_count(c, function, n, OCP_NX, "the state vector") != OCP_OK) return OCP_ERROR;

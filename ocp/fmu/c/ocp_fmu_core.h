@@ -80,6 +80,9 @@ int ocp_get_real(OcpInstance *c, const char *function, unsigned int vr, double *
 int ocp_set_real(OcpInstance *c, const char *function, unsigned int vr, double value);
 int ocp_derivatives(OcpInstance *c);
 int ocp_outputs(OcpInstance *c);
+/* the vector ocp_get_vector copies: the states, their derivatives (evaluated), their nominals */
+enum { OCP_STATES = 0, OCP_DERIVATIVES = 1, OCP_NOMINALS = 2 };
+int ocp_get_vector(OcpInstance *c, const char *function, int which, double *out, size_t n);
 int ocp_set_states(OcpInstance *c, const char *function, const double *x, size_t n);
 int ocp_set_time(OcpInstance *c, const char *function, double time);
 int ocp_enter_initialization(OcpInstance *c, const char *function);
