@@ -39,6 +39,8 @@ _EXPORTS = {
     "Variable": "ocp.core.variables",
     "available_models": "ocp.core.registry",
     "codegen": "ocp.ccode.generate",
+    "display_units": "ocp.core.display",
+    "set_display_units": "ocp.core.display",
     "export_fmu": "ocp.fmu.export",
     "FmuResult": "ocp.fmu.export",
     "linearize": "ocp.linear.linearization",
@@ -78,6 +80,7 @@ __all__ = [
     "Variable",
     "available_models",
     "codegen",
+    "display_units",
     "export_fmu",
     "inputs",
     "linearize",
@@ -85,6 +88,7 @@ __all__ = [
     "load_model",
     "maneuver_from_dict",
     "run_scenario",
+    "set_display_units",
     "simulate",
     "sweep",
     "trim",
@@ -124,6 +128,7 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
         TrimError,
         UnknownNameError,
     )
+    from ocp.core.display import display_units, set_display_units
     from ocp.core.model import Model
     from ocp.core.registry import available_models, load_model
     from ocp.core.variables import Schema, Variable

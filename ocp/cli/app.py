@@ -38,6 +38,13 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for name in COMMAND_MODULES:
         importlib.import_module(f"ocp.cli.{name}_command").add_parser(sub)
+    for command in sub.choices.values():
+        command.add_argument(
+            "--units",
+            metavar="SYSTEM",
+            help="display units of printed reports, tables and plots: si (default), imperial or "
+            "aviation (JSON stays SI)",
+        )
     return parser
 
 
@@ -76,6 +83,10 @@ def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if args.units is not None:
+            from ocp.core.display import set_display_units
+
+            set_display_units(args.units)
         return int(args.func(args) or 0)
     except OcpError as exc:
         from ocp.core import interrupts

@@ -24,7 +24,7 @@ def run(args) -> int:
         if not args.json:
             print(line, file=sys.stderr)
 
-    results = run_scenario(args.file, args.out, progress=progress)
+    results = run_scenario(args.file, args.out, progress=progress, units=args.units)
     if args.json:
         print_json(
             [

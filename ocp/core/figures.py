@@ -11,18 +11,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ocp.core.display import to_display
 from ocp.core.errors import InputError, shorten
 from ocp.core.files import atomic_path
 
-ANGLE_UNITS = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
 
 
-def display(values: np.ndarray, unit: str) -> tuple[np.ndarray, str]:
-    """Angles are plotted in degrees, everything else in its SI unit."""
-    if unit in ANGLE_UNITS:
-        label, factor = ANGLE_UNITS[unit]
-        return np.asarray(values) * factor, label
-    return np.asarray(values), unit
+def display(values: np.ndarray, unit: str, name: str | None = None) -> tuple[np.ndarray, str]:
+    """``values`` (SI) in the display unit of the current unit system (:mod:`ocp.core.display`:
+    angles in degrees, and ft, kt, ... in the imperial and aviation systems), and that unit."""
+    shown, label = to_display(np.asarray(values, dtype=float), unit, name)
+    return np.asarray(shown), label
 
 
 def save_figure(fig, path: str | Path) -> Path:
@@ -70,14 +69,15 @@ def plot_time_series(
     rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 2.4 * rows), sharex=True, squeeze=False)
     for ax, name in zip(axes.flat, names, strict=False):
-        values, unit = display(series[name], result.units.get(name, "-"))
+        values, unit = display(series[name], result.units.get(name, "-"), name)
         if name in result.controls and name not in result.states:
             ax.plot(result.time[: len(values)], values, lw=1.4, color="tab:orange", drawstyle="steps-post")
             ax.set_title("input", fontsize=8, loc="right", color="tab:orange")
         else:
             ax.plot(result.time, values, lw=1.4)
         if min_span and name in min_span:
-            half = 0.5 * display(np.array([min_span[name]]), result.units.get(name, "-"))[0][0]
+            ends = display(np.array([0.0, min_span[name]]), result.units.get(name, "-"), name)[0]
+            half = 0.5 * abs(ends[1] - ends[0])
             middle = 0.5 * (np.max(values) + np.min(values))
             if np.max(values) - np.min(values) < 2 * half:
                 ax.set_ylim(middle - half, middle + half)

@@ -21,33 +21,81 @@ LBF = 4.4482216152605  # N per lbf
 SLUG = 14.593902937206364  # kg per slug
 G0 = 9.80665  # standard gravity, m/s^2
 
-# unit suffix -> (factor to SI, dimension)
+LB = 0.45359237  # kg per lb
+BTU = 1055.05585262  # J per BTU (International Table)
+HP = 745.69987158227022  # W per mechanical horsepower
+NMI = 1852.0  # m per nautical mile
+MI = 1609.344  # m per statute mile
+
+# unit -> (factor to SI, dimension): SI value = factor * value (+ OFFSETS[unit] for temperatures)
 UNITS: dict[str, tuple[float, str]] = {
     "m": (1.0, "length"),
     "km": (1000.0, "length"),
     "ft": (FT, "length"),
+    "in": (0.0254, "length"),
+    "mi": (MI, "length"),
+    "nmi": (NMI, "length"),
     "m/s": (1.0, "speed"),
     "km/h": (1000.0 / 3600.0, "speed"),
     "ft/s": (FT, "speed"),
     "fps": (FT, "speed"),
+    "ft/min": (FT / 60.0, "speed"),
+    "fpm": (FT / 60.0, "speed"),
     "kt": (KT, "speed"),
     "kts": (KT, "speed"),
     "knots": (KT, "speed"),
+    "mph": (MI / 3600.0, "speed"),
     "rad": (1.0, "angle"),
     "deg": (DEG, "angle"),
     "rad/s": (1.0, "rate"),
     "deg/s": (DEG, "rate"),
     "s": (1.0, "time"),
     "min": (60.0, "time"),
+    "h": (3600.0, "time"),
     "kg": (1.0, "mass"),
     "slug": (SLUG, "mass"),
-    "lb": (0.45359237, "mass"),
+    "lb": (LB, "mass"),
     "N": (1.0, "force"),
+    "kN": (1000.0, "force"),
     "lbf": (LBF, "force"),
     "g": (G0, "acceleration"),
     "m/s^2": (1.0, "acceleration"),
+    "ft/s^2": (FT, "acceleration"),
     "%": (0.01, "fraction"),
+    "m^2": (1.0, "area"),
+    "ft^2": (FT**2, "area"),
+    "ft²": (FT**2, "area"),
+    "N m": (1.0, "moment"),
+    "lbf ft": (LBF * FT, "moment"),
+    "kg m^2": (1.0, "inertia"),
+    "slug ft^2": (SLUG * FT**2, "inertia"),
+    "kg m^2/s": (1.0, "angular momentum"),
+    "slug ft^2/s": (SLUG * FT**2, "angular momentum"),
+    "Pa": (1.0, "pressure"),
+    "kPa": (1000.0, "pressure"),
+    "psf": (LBF / FT**2, "pressure"),
+    "lbf/ft^2": (LBF / FT**2, "pressure"),
+    "psi": (LBF / 0.0254**2, "pressure"),
+    "kg/m^3": (1.0, "density"),
+    "slug/ft^3": (SLUG / FT**3, "density"),
+    "kg/s": (1.0, "mass flow"),
+    "lb/s": (LB, "mass flow"),
+    "lb/h": (LB / 3600.0, "mass flow"),
+    "J": (1.0, "energy"),
+    "BTU": (BTU, "energy"),
+    "W": (1.0, "power"),
+    "kW": (1000.0, "power"),
+    "hp": (HP, "power"),
+    "W/m^2": (1.0, "heat flux"),
+    "BTU/(h ft^2)": (BTU / 3600.0 / FT**2, "heat flux"),
+    "K": (1.0, "temperature"),
+    "degC": (1.0, "temperature"),
+    "degF": (5.0 / 9.0, "temperature"),
+    "degR": (5.0 / 9.0, "temperature"),
 }
+
+# unit -> SI value at a value of zero in it (temperatures only)
+OFFSETS: dict[str, float] = {"degC": 273.15, "degF": 273.15 - 32.0 * 5.0 / 9.0}
 
 # the SI unit string of each variable unit, to accept suffixes of the right dimension
 DIMENSION_OF_SI_UNIT = {
@@ -60,7 +108,55 @@ DIMENSION_OF_SI_UNIT = {
     "N": "force",
     "m/s^2": "acceleration",
     "-": "fraction",
+    "m^2": "area",
+    "N m": "moment",
+    "kg m^2": "inertia",
+    "kg m^2/s": "angular momentum",
+    "Pa": "pressure",
+    "kg/m^3": "density",
+    "kg/s": "mass flow",
+    "J": "energy",
+    "W": "power",
+    "W/m^2": "heat flux",
+    "K": "temperature",
 }
+
+
+def register_unit(name: str, factor: float, dimension: str, offset: float = 0.0) -> None:
+    """Add a unit: a value ``x`` in it is ``factor * x + offset`` in the SI unit of ``dimension``
+    (one of the dimensions of :data:`UNITS`, or a new one with ``name`` as its SI unit when
+    ``factor`` is 1). Registered units are accepted as suffixes on input and can be display units
+    (:func:`ocp.core.display.register_display_unit`)."""
+    if not isinstance(name, str) or not name.strip() or name != name.strip():
+        raise InputError(f"a unit's name must be a non-empty text without surrounding spaces, got {name!r}")
+    if not (isinstance(factor, int | float) and math.isfinite(factor) and factor > 0):
+        raise InputError(f"unit '{name}': the factor to SI must be a positive finite number, got {factor!r}")
+    if not (isinstance(offset, int | float) and math.isfinite(offset)):
+        raise InputError(f"unit '{name}': the offset must be a finite number, got {offset!r}")
+    if name in UNITS and UNITS[name] != (float(factor), dimension):
+        raise InputError(f"unit '{name}' is already defined as a {UNITS[name][1]} with factor {UNITS[name][0]:g}")
+    if dimension not in DIMENSION_OF_SI_UNIT.values():
+        if factor != 1 or offset:
+            raise InputError(
+                f"unit '{name}': '{dimension}' is a new dimension; register its SI unit first (factor 1)"
+            )
+        DIMENSION_OF_SI_UNIT[name] = dimension
+    UNITS[name] = (float(factor), dimension)
+    if offset:
+        OFFSETS[name] = float(offset)
+
+
+def convert_from_si(value, unit: str):
+    """A value (number or array) in SI converted to ``unit`` (a key of :data:`UNITS`)."""
+    factor, _ = UNITS[unit]
+    return (value - OFFSETS.get(unit, 0.0)) / factor
+
+
+def convert_to_si(value, unit: str):
+    """A value (number or array) in ``unit`` converted to SI."""
+    factor, _ = UNITS[unit]
+    return value * factor + OFFSETS.get(unit, 0.0)
+
 
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(\S*)\s*$")
 
@@ -95,12 +191,13 @@ def parse_quantity(text: str | float, si_unit: str | None = None, what: str = "v
             f"{what}: unknown unit '{shorten(suffix, 20)}' in '{shorten(str(text))}' ({own}); known units: "
             f"{', '.join(UNITS)}"
         )
-    factor, dimension = UNITS[suffix]
+    _, dimension = UNITS[suffix]
     if dimension != expected:
         raise InputError(f"{what}: unit '{suffix}' is a {dimension}, but {own}")
-    if not math.isfinite(value * factor):
+    result = convert_to_si(value, suffix)
+    if not math.isfinite(result):
         raise InputError(f"{what}: '{shorten(str(text))}' is not a finite number in {si_unit}")
-    return value * factor
+    return result
 
 
 def parse_grid_values(text: str, unit: str | None, what: str) -> list[float]:

@@ -4,6 +4,7 @@ Schema::
 
     title = "..."                 # optional
     output = "out/name"           # optional output folder (default out/<file stem>)
+    units = "aviation"            # optional display units of reports and plots: si | imperial | aviation
 
     [[task]]
     kind = "trim"                 # trim | sweep | simulate | linearize | solve
@@ -82,13 +83,13 @@ def load_scenario(path: str | Path) -> dict:
         raise ScenarioError(f"{shown}: malformed TOML: {shorten(str(exc), 200)}") from None
     except RecursionError:
         raise ScenarioError(f"{shown}: arrays or tables nest too deeply to be a scenario") from None
-    allowed = {"title", "output", "task", "description"}
+    allowed = {"title", "output", "task", "description", "units"}
     for key in data:
         if key not in allowed:
             raise ScenarioError(
                 f"{shown}: unknown top-level key '{shorten(key)}'; allowed: {', '.join(sorted(allowed))}"
             )
-    for key in ("title", "output", "description"):
+    for key in ("title", "output", "description", "units"):
         if key in data and not isinstance(data[key], str):
             raise ScenarioError(f"{shown}: '{key}' must be a text, got {type(data[key]).__name__}")
     tasks = data.get("task")
@@ -115,6 +116,13 @@ def load_scenario(path: str | Path) -> dict:
                 "would overwrite each other: give each task its own name"
             )
         names[name] = k
+    if "units" in data:
+        from ocp.core.display import check_system
+
+        try:
+            check_system(data["units"])
+        except OcpError as exc:
+            raise ScenarioError(f"{shown}: units: {exc}") from None
     data["_path"] = str(path)
     return data
 
@@ -159,10 +167,24 @@ def output_folder(data: dict, out_dir: str | Path | None) -> Path:
 
 
 def run_scenario(
-    path: str | Path, out_dir: str | Path | None = None, progress: Callable[[str], None] | None = None
+    path: str | Path,
+    out_dir: str | Path | None = None,
+    progress: Callable[[str], None] | None = None,
+    units: str | None = None,
 ) -> list[TaskResult]:
-    """Run every task of a scenario file; returns their results (failed tasks included)."""
+    """Run every task of a scenario file; returns their results (failed tasks included).
+
+    ``units`` (``si``, ``imperial``, ``aviation``) chooses the display units of the summaries and
+    plots; it overrides the file's ``units``, which overrides the current system."""
+    from ocp.core.display import check_system, display_units
+
     data = load_scenario(path)
+    system = check_system(units if units is not None else data.get("units"))
+    with display_units(system):
+        return _run_tasks(data, out_dir, progress)
+
+
+def _run_tasks(data: dict, out_dir, progress) -> list[TaskResult]:
     check_scenario(data)
     out = output_folder(data, out_dir)
     if out.exists() and not out.is_dir():
