@@ -170,10 +170,34 @@ def register_system(system: str, units: dict[str, str], named: dict[str, str] | 
 
 def _check_same_dimension(si_unit: str, unit: str) -> None:
     if unit not in UNITS:
-        raise InputError(f"unknown display unit '{unit}'; register it first with ocp.core.units.register_unit")
+        raise InputError(
+            f"unknown display unit '{unit}'; register it first with ocp.core.units.register_unit"
+        )
     if si_unit in UNITS and UNITS[si_unit][1] != UNITS[unit][1]:
         raise InputError(
             f"display unit '{unit}' is a {UNITS[unit][1]}, but '{si_unit}' is a {UNITS[si_unit][1]}"
         )
     if not math.isfinite(UNITS[unit][0]) or UNITS[unit][0] == 0:
         raise InputError(f"unit '{unit}' has no usable factor")
+
+
+def value_row(name: str, value: float, si_unit: str, system: str | None = None, width: int = 22) -> str:
+    """One aligned table row ``"  name   value unit"`` in the display units: in the ``si`` system the
+    SI value with degrees beside angles, in the others the converted value alone."""
+    system = check_system(system)
+    shown, unit = to_display(value, si_unit, name, system)
+    if system == "si":
+        extra = f"  ({shown:.6g} {unit})" if unit != si_unit else ""
+        return f"  {name:<{width}} {value:>16.8g} {si_unit:<8}{extra}"
+    return f"  {name:<{width}} {shown:>16.8g} {unit}"
+
+
+def difference_to_display(value, si_unit: str, name: str | None = None, system: str | None = None):
+    """A difference or drift (no zero offset: 1 K of drift is 1.8 degF) in the display unit."""
+    unit = display_unit(si_unit, name, system)
+    if unit == si_unit:
+        return value, unit
+    factor = UNITS[unit][0]
+    if isinstance(value, int | float):
+        return float(value) / factor, unit
+    return np.asarray(value, dtype=float) / factor, unit

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+from ocp.core.display import check_system, display_unit, to_display
 from ocp.core.model import Model
 from ocp.core.variables import Variable
 
@@ -53,8 +54,10 @@ def model_card(model: Model) -> dict:
     return card
 
 
-def model_report(model: Model) -> str:
-    """The card as text tables (angles also in degrees)."""
+def model_report(model: Model, units: str | None = None) -> str:
+    """The card as text tables, in the display units ``units`` (``si``: SI with angles also in
+    degrees; ``imperial``, ``aviation``; default the current system)."""
+    system = check_system(units)
     card = model_card(model)
     lines = [f"{card['name']}: {card['description']}", f"  source: {card['source']}"]
     options = {
@@ -64,8 +67,9 @@ def model_report(model: Model) -> str:
         lines.append("  options: " + ", ".join(f"{k}={v}" for k, v in options.items()))
     lines.append(f"  layout: {card['layout']}; {card['scope']}")
     if card["reference_speed"]:
+        speed, speed_unit = to_display(card["reference_speed"], "m/s", "V", system)
         lines.append(
-            f"  reference speed {card['reference_speed']:g} m/s; trim controls: {', '.join(card['trim_controls'])}"
+            f"  reference speed {speed:.6g} {speed_unit}; trim controls: {', '.join(card['trim_controls'])}"
         )
     for title, schema in (
         ("states", model.states),
@@ -77,26 +81,37 @@ def model_report(model: Model) -> str:
             f"  {'name':<22} {'unit':<10} {'default':>12} {'limits':<26} {'valid range':<26} description"
         )
         for v in schema.variables:
+            shown = _unit(v, system)
             lines.append(
-                f"  {v.name:<22} {v.unit:<10} {_fmt(v.default, v.unit):>12} {_range(v.lower, v.upper, v.unit):<26} "
-                f"{_range(v.valid_lower, v.valid_upper, v.unit):<26} {v.description}"
+                f"  {v.name:<22} {shown:<10} {_fmt(v.default, v, system):>12} "
+                f"{_range(v.lower, v.upper, v, system):<26} "
+                f"{_range(v.valid_lower, v.valid_upper, v, system):<26} {v.description}"
             )
     lines.append(f"outputs ({len(model.outputs)}):")
     lines.append(f"  {'name':<22} {'unit':<10} {'valid range':<26} description")
     for v in model.outputs.variables:
         lines.append(
-            f"  {v.name:<22} {v.unit:<10} {_range(v.valid_lower, v.valid_upper, v.unit):<26} {v.description}"
+            f"  {v.name:<22} {_unit(v, system):<10} {_range(v.valid_lower, v.valid_upper, v, system):<26} "
+            f"{v.description}"
         )
     return "\n".join(lines)
 
 
-def _fmt(value: float, unit: str) -> str:
-    if unit in ("rad", "rad/s") and math.isfinite(value) and value != 0.0:
-        return f"{math.degrees(value):.4g} {unit.replace('rad', 'deg')}"
+def _unit(var: Variable, system: str) -> str:
+    return var.unit if system == "si" else display_unit(var.unit, var.name, system)
+
+
+def _fmt(value: float, var: Variable, system: str) -> str:
+    if not math.isfinite(value):
+        return f"{value:.6g}"
+    if system != "si":
+        return f"{to_display(value, var.unit, var.name, system)[0]:.6g}"
+    if var.unit in ("rad", "rad/s") and value != 0.0:
+        return f"{math.degrees(value):.4g} {var.unit.replace('rad', 'deg')}"
     return f"{value:.6g}"
 
 
-def _range(lower: float, upper: float, unit: str) -> str:
+def _range(lower: float, upper: float, var: Variable, system: str) -> str:
     if not (math.isfinite(lower) or math.isfinite(upper)):
         return "-"
-    return f"[{_fmt(lower, unit)}, {_fmt(upper, unit)}]"
+    return f"[{_fmt(lower, var, system)}, {_fmt(upper, var, system)}]"

@@ -134,7 +134,9 @@ def register_unit(name: str, factor: float, dimension: str, offset: float = 0.0)
     if not (isinstance(offset, int | float) and math.isfinite(offset)):
         raise InputError(f"unit '{name}': the offset must be a finite number, got {offset!r}")
     if name in UNITS and UNITS[name] != (float(factor), dimension):
-        raise InputError(f"unit '{name}' is already defined as a {UNITS[name][1]} with factor {UNITS[name][0]:g}")
+        raise InputError(
+            f"unit '{name}' is already defined as a {UNITS[name][1]} with factor {UNITS[name][0]:g}"
+        )
     if dimension not in DIMENSION_OF_SI_UNIT.values():
         if factor != 1 or offset:
             raise InputError(
@@ -158,7 +160,7 @@ def convert_to_si(value, unit: str):
     return value * factor + OFFSETS.get(unit, 0.0)
 
 
-_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(\S*)\s*$")
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(\S.*?)?\s*$")
 
 
 def parse_quantity(text: str | float, si_unit: str | None = None, what: str = "value") -> float:
@@ -179,7 +181,7 @@ def parse_quantity(text: str | float, si_unit: str | None = None, what: str = "v
             shown = shorten(text if isinstance(text, str) else str(text), 40)
             raise InputError(f"{what}: '{shown}' is not a number (e.g. 45, 502ft/s, 3deg)")
         value = float(match.group(1))
-        suffix = match.group(2)
+        suffix = match.group(2) or ""
     if not math.isfinite(value):
         raise InputError(f"{what}: '{shorten(str(text))}' is not a finite number")
     if not suffix or suffix == si_unit:

@@ -353,8 +353,12 @@ class ManeuverSolution:
 
         return plot_path_constraints(self, path)
 
-    def report(self) -> str:
-        """A short table for people."""
+    def report(self, units: str | None = None) -> str:
+        """A short table for people, in the display units ``units`` (``si``, ``imperial``,
+        ``aviation``; default the current system)."""
+        from ocp.core.display import check_system, difference_to_display, to_display
+
+        system = check_system(units)
         lines = []
         if self.outside_envelope:
             lines.append("WARNING: outside the model's data envelope (extrapolated): "
@@ -381,11 +385,11 @@ class ManeuverSolution:
         lines.append(f"{'state':<14} {'final':>14} {'resim error':>12}  unit")
         resim = self.resimulation.max_error if self.resimulation else {}
         for name, value in self.final_state().items():
+            si_unit = self.model.states[name].unit
+            shown, unit = to_display(value, si_unit, name, system)
             e = resim.get(name)
-            lines.append(
-                f"{name:<14} {value:>14.6g} {'' if e is None else f'{e:12.3g}':>12}  "
-                f"{self.model.states[name].unit}"
-            )
+            e = None if e is None else difference_to_display(e, si_unit, name, system)[0]
+            lines.append(f"{name:<14} {shown:>14.6g} {'' if e is None else f'{e:12.3g}':>12}  {unit}")
         return "\n".join(lines)
 
     def __str__(self) -> str:

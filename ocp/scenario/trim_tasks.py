@@ -76,7 +76,9 @@ def run_trim_task(task: dict, out: Path, name: str) -> TaskResult:
     files.insert(0, write_json(out / f"{name}.json", point.to_dict()))
     summary = (
         f"trim {model.name}: {'ok' if point.success else 'FAILED'}, alpha {math.degrees(point.state['alpha']):.4g} deg, "
-        + ", ".join(f"{c} {point.controls[c]:.5g}" for c in model.default_trim_controls)
+        + ", ".join(
+            _shown(c, point.controls[c], point.units.get(c, "-")) for c in model.default_trim_controls
+        )
         + (f", max residual {point.max_residual:.1e}")
         + (f", largest verification drift {_largest(point.verification)}" if point.verification else "")
     )
@@ -216,5 +218,16 @@ def run_simulate_task(task: dict, out: Path, name: str) -> TaskResult:
 
 
 def _largest(verification: dict) -> str:
+    from ocp.core.display import difference_to_display
+
     w = verification["largest"]
-    return f"{w['name']} {w['value']:.2e} {w['unit']}"
+    value, unit = difference_to_display(w["value"], w["unit"], w["name"])
+    return f"{w['name']} {value:.2e} {unit}"
+
+
+def _shown(name: str, value: float, si_unit: str) -> str:
+    """``"elevator -5.48 deg"``: a value in the display units in force."""
+    from ocp.core.display import to_display
+
+    shown, unit = to_display(value, si_unit, name)
+    return f"{name} {shown:.5g}" + ("" if unit in ("-", "") else f" {unit}")

@@ -73,15 +73,20 @@ class SimulationResult:
             "units": self.units,
         }
 
-    def report(self) -> str:
-        """A table for people: each state at the start and the end, with its unit."""
+    def report(self, units: str | None = None) -> str:
+        """A table for people: each state at the start and the end, in the display units ``units``
+        (``si``, ``imperial``, ``aviation``; default the current system)."""
+        from ocp.core.display import check_system, to_display
+
+        system = check_system(units)
         duration = float(self.time[-1] - self.time[0]) if self.time.size else 0.0
         lines = [
             f"{self.model}: simulated {duration:g} s with {self.method} in {self.wall_time_s * 1e3:.1f} ms",
             f"{'state':<12} {'initial':>14} {'final':>14}  unit",
         ]
         for name, series in self.states.items():
-            lines.append(f"{name:<12} {series[0]:>14.6g} {series[-1]:>14.6g}  {self.units.get(name, '')}")
+            ends, unit = to_display(np.array([series[0], series[-1]]), self.units.get(name, ""), name, system)
+            lines.append(f"{name:<12} {ends[0]:>14.6g} {ends[1]:>14.6g}  {unit}")
         return "\n".join(lines)
 
     __str__ = report

@@ -3,7 +3,6 @@ and its report."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -155,8 +154,13 @@ class TrimPoint:
         state.update({k: val for k, val in s.items() if k not in _WIND_ONLY})
         return replace(self, state=state, _model=None)
 
-    def report(self) -> str:
-        """A table for people: states, controls and outputs with units (angles also in degrees)."""
+    def report(self, units: str | None = None) -> str:
+        """A table for people: states, controls and outputs in the display units ``units``
+        (``si``, ``imperial``, ``aviation``; default the current system, see
+        :mod:`ocp.core.display`)."""
+        from ocp.core.display import check_system, difference_to_display, value_row
+
+        system = check_system(units)
         lines = [self.envelope_warning] if self.envelope_warning else []
         lines += [
             f"{self.model} trim ({self.condition.kind}): {'success' if self.success else 'FAILED'}"
@@ -169,22 +173,23 @@ class TrimPoint:
         for title, values in (("state", self.state), ("controls", self.controls), ("outputs", self.outputs)):
             lines.append(f"{title}:")
             for name, value in values.items():
-                unit = self.units.get(name, "")
-                extra = ""
-                if unit in ("rad", "rad/s"):
-                    extra = f"  ({math.degrees(value):.6g} {unit.replace('rad', 'deg')})"
-                lines.append(f"  {name:<22} {value:>16.8g} {unit:<8}{extra}")
+                lines.append(value_row(name, value, self.units.get(name, ""), system))
         if self.envelope_warning:
             lines.append("outside the model's data envelope (extrapolated):")
             lines.extend(f"  {m}" for m in self.outside_envelope)
         if self.verification:
             v = self.verification
             w = v["largest"]
+
+            def drift(d: dict) -> str:
+                shown, unit = difference_to_display(d["value"], d["unit"], d["name"], system)
+                return f"{shown:.3g} {unit}"
+
             lines.append(
-                f"verification over {v['duration_s']:g} s: largest drift {w['name']} {w['value']:.3g} {w['unit']}"
+                f"verification over {v['duration_s']:g} s: largest drift {w['name']} {drift(w)}"
                 f" ({w['relative']:.2g} of its nominal scale)"
             )
-            lines.extend(f"  {d['name']:<10} {d['value']:.3g} {d['unit']}" for d in v["drift"])
+            lines.extend(f"  {d['name']:<10} {drift(d)}" for d in v["drift"])
         return "\n".join(lines)
 
     __str__ = report

@@ -108,10 +108,24 @@ class SweepResult:
             writer.writerows(rows)
         return path
 
-    def report(self) -> str:
+    def report(self, units: str | None = None) -> str:
+        """The table of points, grid values and controls in the display units ``units`` (``si``,
+        ``imperial``, ``aviation``; default the current system)."""
+        from ocp.core.display import check_system, to_display
+
+        system = check_system(units)
         names = list(self.grid)
         controls = list(self.points[0].controls) if self.points else []
-        header = [*names, "ok", "envelope", "alpha[deg]", *controls]
+        known = {**CONDITION_UNITS, **(self.points[0].units if self.points else {})}
+
+        def shown(name: str, value: float) -> float:
+            return to_display(value, known.get(name, "-"), name, system)[0]
+
+        def head(name: str) -> str:
+            unit = to_display(0.0, known.get(name, "-"), name, system)[1]
+            return name if unit in ("-", "") else f"{name}[{unit}]"
+
+        header = [head(n) for n in names] + ["ok", "envelope", head("alpha")] + [head(c) for c in controls]
         outside = (
             f", {self.points_outside_envelope} outside the data envelope"
             if self.points_outside_envelope
@@ -124,15 +138,15 @@ class SweepResult:
         )
         lines += [
             f"{self.model} sweep: {self.succeeded}/{len(self.points)} trimmed{outside}{self._interrupted()}",
-            "  ".join(f"{h:>12}" for h in header),
+            "  ".join(f"{h:>{max(12, len(h))}}" for h in header),
         ]
         for values, p in zip(self.grid_values, self.points, strict=True):
-            cells = [f"{values[n]:>12.6g}" for n in names]
+            cells = [f"{shown(n, values[n]):>12.6g}" for n in names]
             cells.append(f"{'yes' if p.success else 'NO':>12}")
             cells.append(f"{('inside' if p.within_envelope else 'OUTSIDE') if p.success else '-':>12}")
-            cells.append(f"{math.degrees(p.state['alpha']):>12.5g}" if p.success else f"{'-':>12}")
-            cells += [f"{p.controls[c]:>12.5g}" if p.success else f"{'-':>12}" for c in controls]
-            lines.append("  ".join(cells))
+            cells.append(f"{shown('alpha', p.state['alpha']):>12.5g}" if p.success else f"{'-':>12}")
+            cells += [f"{shown(c, p.controls[c]):>12.5g}" if p.success else f"{'-':>12}" for c in controls]
+            lines.append("  ".join(f"{c:>{max(12, len(h))}}" for c, h in zip(cells, header, strict=True)))
             if not p.success:
                 lines.append(f"    {p.message}")
             elif not p.within_envelope:
