@@ -113,7 +113,16 @@ def test_trim_report_in_each_system_and_json_unchanged(tmp_path):
     # the JSON of the command is SI whatever the display units
     plain = run_ocp("trim", "beaver", "--speed", "45", "--altitude", "2000ft", "--json", cwd=tmp_path)
     aviation_json = run_ocp(
-        "trim", "beaver", "--speed", "45", "--altitude", "2000ft", "--json", "--units", "aviation", cwd=tmp_path
+        "trim",
+        "beaver",
+        "--speed",
+        "45",
+        "--altitude",
+        "2000ft",
+        "--json",
+        "--units",
+        "aviation",
+        cwd=tmp_path,
     )
     assert plain.returncode == aviation_json.returncode == 0, aviation_json.stderr
     a, b = json.loads(plain.stdout), json.loads(aviation_json.stdout)
