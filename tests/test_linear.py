@@ -161,6 +161,22 @@ def test_export_json_npz_and_statespace(beaver_model, beaver_trims, tmp_path):
         assert list(ss.state_labels) == lin.states
 
 
+@pytest.mark.skipif(importlib.util.find_spec("control") is None, reason="python-control is not installed")
+def test_statespace_keeps_the_dynamic_states_by_default(beaver_model, beaver_trims):
+    """Position and heading are integrators: exported by default they would add poles at zero."""
+    lin = linearize(beaver_model, beaver_trims["level"], outputs=["load_factor"])
+    assert {"north", "east", "h", "psi"} <= set(lin.states)
+    ss = lin.to_statespace()
+    assert not {"north", "east", "h", "psi"} & set(ss.state_labels)
+    assert list(ss.output_labels) == ["load_factor"]
+    reduced = lin.reduce()
+    assert np.allclose(np.sort_complex(ss.poles()), np.sort_complex(reduced.eigenvalues()), atol=1e-9)
+    full = lin.to_statespace(full=True)
+    assert list(full.state_labels) == lin.states
+    # north, east and psi are pure integrators: three exact zero poles more than the dynamic model
+    assert np.sum(np.abs(full.poles()) < 1e-9) == np.sum(np.abs(ss.poles()) < 1e-9) + 3
+
+
 def test_linear_response_follows_exact_exponential(beaver_model, beaver_trims):
     """Free response is x(t) = expm(A t) x0: check against the eigen-decomposition."""
     from ocp.linear.response import expm

@@ -272,8 +272,15 @@ class LinearModel:
             raise InputError(f"cannot write '{path}': {exc.strerror}") from None
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
-    def to_statespace(self):
-        """A python-control ``StateSpace`` with the state, input and output names."""
+    def to_statespace(self, full: bool = False):
+        """A python-control ``StateSpace`` with the state, input and output names.
+
+        By default only the dynamic states are kept: ``north, east, h`` and ``psi`` are dropped (held
+        at their trim values, as in :meth:`reduce`), since they are integrators of the others and
+        would add poles at or near zero to every transfer function. ``full=True`` keeps every state
+        of this model."""
+        if not full:
+            return self.reduce(position=False, heading=False, model_states=True).to_statespace(full=True)
         try:
             import control
         except ImportError:
