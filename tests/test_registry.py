@@ -36,3 +36,42 @@ def test_a_third_party_model_registers_through_an_entry_point(tmp_path, monkeypa
         sys.modules.pop("ocp_demo_plugin", None)
     with pytest.raises(ocp.UnknownNameError, match="unknown model 'demo_body'"):
         ocp.load_model("demo_body")
+
+
+def test_model_options_in_the_name():
+    """``name:key=value,...`` reaches every option and parameter, as keywords do in Python."""
+    f16 = ocp.load_model("f16:interpolation=bspline,engine=smooth")
+    assert (f16.interpolation, f16.engine, f16.moments) == ("bspline", "smooth", "book")
+    beaver = ocp.load_model("beaver:layout=quaternion,mass=2400")
+    assert beaver.layout == "quaternion" and beaver.parameters["mass"].default == 2400.0
+    climb = ocp.load_model("f4_climb:data=bryson,three_d=true")
+    assert climb.summary()["data"] == "bryson" and climb.summary()["three_d"] is True
+    assert ocp.load_model("linear_aero:b747").summary()["source"].startswith("B. Etkin")
+    with pytest.raises(ocp.InputError, match=r"takes no ':fast'.*options: layout"):
+        ocp.load_model("beaver:fast")
+    with pytest.raises(ocp.InputError, match="'speed' is not key=value"):
+        ocp.load_model("f16:engine=smooth,speed")
+    with pytest.raises(ocp.InputError, match="sets engine twice"):
+        ocp.load_model("f16:engine=smooth,engine=book")
+    with pytest.raises(ocp.InputError, match="do not give engine= as well"):
+        ocp.load_model("f16:engine=smooth", engine="book")
+    with pytest.raises(ocp.UnknownNameError, match="unknown parameter 'foo'"):
+        ocp.load_model("beaver:foo=1")
+
+
+def test_the_card_lists_a_models_options(tmp_path):
+    import json
+    import subprocess
+
+    done = subprocess.run(
+        [sys.executable, "-m", "ocp", "models", "f16:engine=smooth", "--json"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    card = json.loads(done.stdout)
+    assert card["options"] == {
+        "layout": "wind",
+        "interpolation": "linear",
+        "moments": "book",
+        "engine": "smooth",
+    }

@@ -17,6 +17,17 @@ def _number(value: float) -> float | None:
     return float(value) if math.isfinite(value) else None
 
 
+def _plain(value: object, default: object) -> object:
+    """An option's value as JSON can hold it: a loaded data set shows as its label, else as the
+    option's default name."""
+    if isinstance(value, str | int | float | bool) or value is None:
+        return value
+    label = getattr(value, "label", None)
+    if isinstance(label, str):
+        return label.strip("'\"")
+    return default if isinstance(default, str) else type(value).__name__
+
+
 def _row(var: Variable, kind: str) -> dict:
     row = {"name": var.name, "unit": var.unit, "description": var.description}
     if kind != "output":
@@ -32,7 +43,14 @@ def model_card(model: Model) -> dict:
     """JSON-ready description (SI; None for an unbounded limit)."""
     sections = (("states", model.states, "state"), ("controls", model.controls, "control"),
                 ("parameters", model.parameters, "parameter"), ("outputs", model.outputs, "output"))  # fmt: skip
+    from ocp.core.registry import model_options
+
     card = {**model.summary(), "layout": getattr(model, "layout", None)}
+    summary = model.summary()
+    card["options"] = {
+        k: summary.get(k, _plain(getattr(model, k, default), default))
+        for k, default in model_options(type(model)).items()
+    }
     card["reference_speed"] = model.reference_speed
     card["trim_controls"] = list(model.default_trim_controls)
     card["climb_control"] = model.climb_control
@@ -63,8 +81,13 @@ def model_report(model: Model, units: str | None = None) -> str:
     options = {
         k: v for k, v in card.items() if k in model.summary() and k not in ("name", "description", "source")
     }
+    options.update(card["options"])
     if options:
-        lines.append("  options: " + ", ".join(f"{k}={v}" for k, v in options.items()))
+        lines.append(
+            "  options: "
+            + ", ".join(f"{k}={str(v).lower() if isinstance(v, bool) else v}" for k, v in options.items())
+            + f" (set them as '{model.name}:key=value,...')"
+        )
     lines.append(f"  layout: {card['layout']}; {card['scope']}")
     if card["reference_speed"]:
         speed, speed_unit = to_display(card["reference_speed"], "m/s", "V", system)

@@ -111,22 +111,64 @@ def load_model(name: str, **options) -> Model:
     defaults (SI units) or set options such as ``layout="quaternion"``.
 
     ``name:option`` sets the model's :attr:`~ocp.core.model.Model.name_option` keyword:
-    ``"linear_aero:b747"`` is ``load_model("linear_aero", data="b747")``.
+    ``"linear_aero:b747"`` is ``load_model("linear_aero", data="b747")``. ``name:key=value,...``
+    sets any options and parameters, so that the command line reaches them too:
+    ``"f16:interpolation=bspline,engine=smooth"``, ``"beaver:layout=quaternion,mass=2400"``
+    (``true``/``false`` are booleans, numbers are numbers, anything else a text).
     """
     if not isinstance(name, str):
         raise InputError(f"a model name must be a string, got {type(name).__name__}")
     base, sep, option = name.partition(":")
     cls = model_class(base)
     if sep:
-        keyword = cls.name_option
-        if keyword is None:
-            raise InputError(f"model '{base}' takes no ':option' in its name (got '{name}')")
-        if not option:
-            raise InputError(f"model name '{name}': give the {keyword} after the colon")
-        if keyword in options:
-            raise InputError(f"model name '{name}' sets {keyword}; do not give {keyword}= as well")
-        options = {keyword: option, **options}
+        named = _named_options(name, base, option, cls)
+        for keyword in named:
+            if keyword in options:
+                raise InputError(f"model name '{name}' sets {keyword}; do not give {keyword}= as well")
+        options = {**named, **options}
     return cls(**options)
+
+
+def model_options(cls: type[Model]) -> dict[str, object]:
+    """The keyword options a model class takes, with their defaults (parameters left out)."""
+    import inspect
+
+    out = {}
+    for p in inspect.signature(cls.__init__).parameters.values():
+        if p.name != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY):
+            out[p.name] = None if p.default is p.empty else p.default
+    return out
+
+
+def _named_options(name: str, base: str, option: str, cls: type[Model]) -> dict[str, object]:
+    if not option:
+        what = cls.name_option or "key=value options"
+        raise InputError(f"model name '{name}': give the {what} after the colon")
+    if "=" not in option:
+        if cls.name_option is None:
+            raise InputError(
+                f"model '{base}' takes no ':{option}' in its name; give options as '{base}:key=value,...' "
+                f"(options: {', '.join(model_options(cls)) or 'none'})"
+            )
+        return {cls.name_option: option}
+    out: dict[str, object] = {}
+    for item in option.split(","):
+        key, eq, text = (part.strip() for part in item.partition("="))
+        if not eq or not key or not text:
+            raise InputError(f"model name '{name}': '{item}' is not key=value")
+        if key in out:
+            raise InputError(f"model name '{name}' sets {key} twice")
+        out[key] = _option_value(text)
+    return out
+
+
+def _option_value(text: str) -> object:
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def available_models() -> list[dict]:
