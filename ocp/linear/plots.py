@@ -8,33 +8,22 @@ from pathlib import Path
 import numpy as np
 
 from ocp.core.errors import InputError
-from ocp.core.figures import display, plt, save_figure
+from ocp.core.figures import (
+    axis_label,
+    display,
+    draw_flat,
+    finish_figure,
+    plt,
+    save_figure,
+    variable_nominal,
+)
+from ocp.linear.s_plane import plot_s_plane
 
 DOUBLET_INPUTS = ("elevator", "aileron")
 RESPONSE_STATES = {
     "elevator": ("V", "alpha", "q", "theta"),
     "aileron": ("beta", "p", "r", "phi"),
 }
-
-
-def plot_s_plane(analysis, path: str | Path) -> Path:
-    """Eigenvalues in the complex plane (1/s), each labelled with its mode name."""
-    fig, ax = plt.subplots(figsize=(7.5, 5.5))
-    for m in analysis.modes:
-        lam = m.eigenvalue
-        pts = [lam, lam.conjugate()] if m.oscillatory else [lam]
-        marker = "x" if m.stable else "o"
-        ax.plot([z.real for z in pts], [z.imag for z in pts], marker, ms=9, mew=2,
-                color="C3" if not m.stable else "C0")  # fmt: skip
-        ax.annotate(m.name, (lam.real, lam.imag), textcoords="offset points", xytext=(5, 6), fontsize=9)
-    ax.axvline(0.0, color="k", lw=0.8)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.set_xlabel("real part [1/s]")
-    ax.set_ylabel("imaginary part [rad/s]")
-    ax.set_title(f"{analysis.model}: modes (x stable, o unstable)")
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    return save_figure(fig, path)
 
 
 def doublet(amplitude: float, width: float, start: float = 1.0):
@@ -88,30 +77,43 @@ def doublet_responses(
     }
 
 
-def plot_doublets(linear, path: str | Path, amplitude: float = 0.02, duration: float = 10.0) -> Path:
-    """Elevator and aileron doublet responses, linear (dashed) over nonlinear (solid)."""
+def doublets_figure(linear, amplitude: float = 0.02, duration: float = 10.0, width: float = 1.0):
+    """The figure of :func:`plot_doublets` (returned, not written)."""
     controls = [c for c in DOUBLET_INPUTS if c in linear.inputs]
     if not controls:
         raise InputError(
             f"the linear model has no elevator or aileron input; inputs: {', '.join(linear.inputs)}"
         )
-    fig, axes = plt.subplots(len(controls), 4, figsize=(15, 3.2 * len(controls)), squeeze=False)
+    fig, axes = plt.subplots(len(controls), 4, figsize=(15, 3.3 * len(controls)), squeeze=False)
     for row, control in zip(axes, controls, strict=True):
-        res = doublet_responses(linear, control, amplitude=amplitude, duration=duration)
+        res = doublet_responses(linear, control, amplitude=amplitude, width=width, duration=duration)
         for ax, name in zip(row, RESPONSE_STATES[control], strict=True):
             unit = linear.units[name]
-            non, label = display(res["nonlinear"][name], unit)
-            lin, _ = display(res["linear"][name], unit)
+            non, label = display(res["nonlinear"][name], unit, name)
+            lin, _ = display(res["linear"][name], unit, name)
             ax.plot(res["time"], non, lw=1.6, label="nonlinear")
             ax.plot(res["time"], lin, "--", lw=1.4, label="linear")
-            ax.set_ylabel(f"{name} [{label}]")
+            nominal = variable_nominal(getattr(linear, "_model", None), name)
+            draw_flat(ax, [res["nonlinear"][name], res["linear"][name]], unit, name, nominal)
+            ax.set_ylabel(axis_label(name, label))
             ax.set_xlabel("time [s]")
             ax.grid(alpha=0.3)
-        row[0].set_title(f"{control} doublet {amplitude:g} {linear.units[control]}", loc="left")
+        size, size_unit = display(np.array([amplitude]), linear.units[control], control)
+        row[0].set_title(
+            f"{control} doublet {size[0]:.3g} {size_unit}, {width:g} s each way", loc="left", fontsize=10
+        )
         row[0].legend(fontsize=8)
-    fig.suptitle(f"{linear.model}: linear and nonlinear doublet responses")
-    fig.tight_layout()
-    return save_figure(fig, path)
+    finish_figure(fig, f"{linear.model}: linear and nonlinear responses to doublets from the trim")
+    return fig
+
+
+def plot_doublets(
+    linear, path: str | Path, amplitude: float = 0.02, duration: float = 10.0, width: float = 1.0
+) -> Path:
+    """Elevator and aileron doublet responses, linear (dashed) over nonlinear (solid), into
+    ``path``; ``amplitude`` in the control's unit (rad for surfaces), ``duration`` and ``width``
+    (each half of the doublet) in s."""
+    return save_figure(doublets_figure(linear, amplitude, duration, width), path)
 
 
 def write_plots(linear, analysis, folder: str | Path, stem: str = "linear") -> list[str]:
