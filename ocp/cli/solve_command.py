@@ -1,9 +1,12 @@
-"""``ocp solve FILE.toml [--intervals N] [--degree D] [--refine] [--json] [--plot DIR] [--csv FILE]``:
-solve the optimal maneuvers (``kind = "solve"`` tasks) of a scenario file."""
+"""``ocp solve FILE.toml [--intervals N] [--degree D] [--refine] [--json] [--quiet] [--plot DIR] [--csv FILE]``:
+solve the optimal maneuvers (``kind = "solve"`` tasks) of a scenario file.
+
+Progress goes to stderr (:class:`ocp.maneuvers.progress.SolveProgress`): IPOPT's iterations on a
+status line, one line per mesh (its size, IPOPT's result, the error estimate against the tolerance,
+the passes expected), with ``--json`` too; ``--quiet`` turns it off."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 from ocp.cli.common import print_json, writable_path
@@ -38,19 +41,17 @@ def add_parser(sub) -> None:
         metavar="SECONDS",
         help="wall-clock budget of the solve with refinement; past it the most accurate mesh so far is kept",
     )
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--quiet", action="store_true", help="no progress on stderr (IPOPT's iterations, the mesh history)"
+    )
     add_strict_flag(p)
     p.set_defaults(func=run)
-
-
-def _progress(event: dict) -> None:
-    parts = [f"{k}={v}" for k, v in event.items() if isinstance(v, int | float | str) and k != "event"]
-    sys.stderr.write(f"{event.get('event', 'mesh')}: {', '.join(parts)}\n")
 
 
 def run(args) -> int:
     from ocp.core.limits import MAX_INTERVALS_PER_PHASE
     from ocp.maneuvers.collocation import MAX_DEGREE
+    from ocp.maneuvers.progress import SolveProgress
     from ocp.scenario.loader import load_scenario
     from ocp.scenario.maneuver_task import (
         apply_overrides,
@@ -96,7 +97,7 @@ def run(args) -> int:
         check_solve_task(task, name)
     results, status = [], 0
     for name, task in tasks:
-        progress = None if (args.quiet or args.json) else _progress
+        progress = None if args.quiet else SolveProgress(prefix=f"{name}: " if len(tasks) > 1 else "")
         _, solution, _ = solve_task(task, progress)
         status = max(status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver"))
         results.append(solution.to_dict(series=False))

@@ -8,6 +8,7 @@ cancels the work not started, writes the points finished so far (CSV, plot, JSON
 from __future__ import annotations
 
 import sys
+import time
 
 from ocp.cli.common import print_json, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
@@ -36,31 +37,34 @@ def add_parser(sub) -> None:
 
 
 class ProgressBar:
-    """``[####......] 12/200 trims`` on stderr, redrawn in place."""
+    """``[####......] 12/200 trims, 3.1 s, about 48 s left`` on stderr: redrawn in place on a
+    terminal, a plain line now and then otherwise (:class:`ocp.core.progress.StatusLine`), the
+    last one always; with ``--json`` too (stdout holds the JSON only)."""
 
     width = 30
 
-    def __init__(self) -> None:
-        self.open_line = False
+    def __init__(self, status=None) -> None:
+        from ocp.core.progress import StatusLine
+
+        self.status = status if status is not None else StatusLine()
+        self.start = time.perf_counter()
 
     def __call__(self, done: int, total: int) -> None:
+        from ocp.core.progress import duration_text
+
+        elapsed = time.perf_counter() - self.start
         filled = int(self.width * done / total)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} trims")
-        self.open_line = done != total
+        text = f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} trims, {duration_text(elapsed)}"
         if done == total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+            self.status.record(text)
+            return
+        if done:
+            text += f", about {duration_text(elapsed * (total - done) / done)} left"
+        self.status.update(text)
 
     def finish(self) -> None:
         """End a line left open by an interrupted sweep."""
-        if self.open_line:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-            self.open_line = False
-
-
-def progress_bar(done: int, total: int) -> None:
-    ProgressBar()(done, total)
+        self.status.end()
 
 
 def make_executor(kind: str, workers: int, scheduler: str | None):

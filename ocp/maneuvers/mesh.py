@@ -209,7 +209,11 @@ def refine_loop(
         history.append(entry)
         log.info("mesh iteration %d: %d intervals, max error %.3g", iteration, entry["intervals"], max_error)
         if callback is not None:
-            callback({"event": "mesh_iteration", **entry})
+            limits = {
+                "tolerance": None if settings is None else settings.tolerance,
+                "refinements_left": 0 if settings is None else settings.max_iterations - iteration,
+            }
+            callback({"event": "mesh_iteration", **entry, **limits})
         for ph in solution.phases:
             ph.interval_errors = errors[ph.name]
         solution.mesh_history = list(history)

@@ -21,6 +21,7 @@ from ocp.core.errors import InputError, SolveError
 from ocp.core.limits import MANEUVER_WALL_TIME_S
 from ocp.maneuvers.constraints import ConstraintSet
 from ocp.maneuvers.guess import duration_guess, phase_guess
+from ocp.maneuvers.iterations import IterationMonitor
 from ocp.maneuvers.solution import ManeuverSolution, PhaseTrajectory
 
 EXPAND_LIMIT = 100_000  # nodes x dynamics instructions up to which the NLP is expanded to SX
@@ -72,8 +73,11 @@ class PhaseLayout:
 class ManeuverNLP:
     """Transcribe a :class:`ocp.maneuvers.problem.Maneuver` on the given meshes (one per phase) and solve it."""
 
-    def __init__(self, maneuver, meshes: dict, options: dict):
+    def __init__(self, maneuver, meshes: dict, options: dict, progress=None, mesh_index: int = 0):
+        """``progress``, a callable, receives a dict per IPOPT iteration
+        (:class:`~ocp.maneuvers.iterations.IterationMonitor`, with ``"mesh": mesh_index``)."""
         start = time.perf_counter()
+        self.mesh_index = mesh_index
         self.maneuver = maneuver
         self.model = model = maneuver.model
         self.options = options
@@ -96,7 +100,12 @@ class ManeuverNLP:
         g = self.constraints.g
         nlp = {"x": ca.vertcat(*w), "p": self.P, "f": self.J / J_ref, "g": g}
         self.J_function = ca.Function("objective", [nlp["x"], self.P], [self.J])
+        self.monitor = None
+        if progress is not None:
+            self.monitor = IterationMonitor("iterations", progress, J_ref, {"mesh": mesh_index})
         self.solver = self._solver(nlp)
+        if self.monitor is not None:
+            self.monitor.solver = self.solver
         self.build_time_s = time.perf_counter() - start
 
     # --- scales and bounds ----------------------------------------------------------------------
@@ -154,6 +163,8 @@ class ManeuverNLP:
         }
         ipopt.update(o["ipopt"])
         opts = {"ipopt": ipopt, "print_time": False, "expand": self._expand(), "error_on_fail": False}
+        if self.monitor is not None:
+            opts["iteration_callback"] = self.monitor
         try:
             return ca.nlpsol("maneuver", "ipopt", nlp, opts)
         except RuntimeError as exc:
@@ -204,10 +215,14 @@ class ManeuverNLP:
     def solve(self, previous=None, *, on_failure: str = "raise", callback=None) -> ManeuverSolution:
         x0 = self.initial_guess(previous)
         lbx, ubx, lbg, ubg = self._bounds()
+        if self.monitor is not None:
+            self.monitor.begin()
         start = time.perf_counter()
         res = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=self.p_value)
         wall = time.perf_counter() - start
         interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
+        if self.monitor is not None:
+            self.monitor.raise_stored()  # what stopped IPOPT from inside the iteration callback
         stats = self.solver.stats()
         status = str(stats.get("return_status", "unknown"))
         if status == "Invalid_Option":
@@ -221,11 +236,13 @@ class ManeuverNLP:
             callback(
                 {
                     "event": "solve",
+                    "mesh": self.mesh_index,
                     "status": status,
                     "success": success,
                     "iterations": solution.iterations,
                     "objective": solution.objective,
                     "solve_time_s": wall,
+                    "build_time_s": self.build_time_s,
                 }
             )
         if not success and on_failure == "raise":

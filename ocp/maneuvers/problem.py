@@ -309,6 +309,7 @@ class Maneuver:
         on_failure: str = "raise",
         resimulate: bool = True,
         callback: Callable[[dict], None] | None = None,
+        progress: Callable[[dict], None] | bool | None = None,
         hessian: str = "exact",
         max_iterations: int = 3000,
         solver_tolerance: float = 1e-8,
@@ -340,6 +341,9 @@ class Maneuver:
             deviation
         callback : callable(dict), optional
             receives a dict per event (each mesh iteration)
+        progress : callable(dict) or bool, optional
+            receives those events and one per IPOPT iteration (see :mod:`ocp.maneuvers.progress`);
+            True prints them as a status line on stderr; by default nothing is reported
         hessian : {"exact", "limited-memory"}
         max_iterations : int, default 3000
             IPOPT iterations per mesh
@@ -359,6 +363,7 @@ class Maneuver:
         """
         from ocp.maneuvers.mesh import refine_loop
         from ocp.maneuvers.nlp import ManeuverNLP
+        from ocp.maneuvers.progress import Notifier
 
         check_solve_options(
             refine, tolerance, max_refinements, max_degree, max_intervals, on_failure, resimulate,
@@ -380,16 +385,20 @@ class Maneuver:
         }
 
         deadline = None if max_time is None else time.perf_counter() + float(max_time)
+        meshes = {p.name: p.mesh for p in self.phases}
+        kinds = {p.name: p.transcription for p in self.phases}
+        notify = Notifier(callback, progress, kinds, settings)
 
         def solve_once(meshes, previous):
             options = solver_options
             if deadline is not None:
                 remaining = max(deadline - time.perf_counter(), 1e-3)
                 options = {**solver_options, "ipopt": {**solver_options["ipopt"], "max_wall_time": remaining}}
-            nlp = ManeuverNLP(self, meshes, options)
-            return nlp.solve(previous, on_failure="return", callback=callback)
+            index = notify.mesh_start(meshes)
+            nlp = ManeuverNLP(self, meshes, options, notify.progress, index)
+            return nlp.solve(previous, on_failure="return", callback=notify)
 
-        meshes = {p.name: p.mesh for p in self.phases}
-        kinds = {p.name: p.transcription for p in self.phases}
-        solution = refine_loop(solve_once, meshes, kinds, settings, guess, callback, deadline)
-        return judge(solution, accuracy, resimulate, on_failure)
+        with notify.solving():
+            solution = refine_loop(solve_once, meshes, kinds, settings, guess, notify, deadline)
+            notify.verifying(resimulate)
+            return notify.done(judge(solution, accuracy, resimulate, on_failure))

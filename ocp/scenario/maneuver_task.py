@@ -16,6 +16,7 @@ from pathlib import Path
 
 from ocp.core.errors import InputError, ScenarioError, TrimError
 from ocp.core.files import atomic_path
+from ocp.core.progress import current as current_reporter
 from ocp.maneuvers.from_dict import TOP_KEYS, maneuver_from_dict
 from ocp.scenario.values import COMMON_KEYS, TaskResult, check_keys, flag, model_for, trim_kwargs, write_json
 from ocp.steady.condition import CONDITION_NAMES
@@ -89,7 +90,8 @@ def check_solve_task(task: dict, name: str | None = None) -> None:
 
 
 def solve_task(task: dict, progress=None):
-    """Trim the named trim points, build the maneuver and solve it; returns (model, solution)."""
+    """Trim the named trim points, build the maneuver and solve it; returns (model, solution,
+    trims). ``progress`` receives the solve's events (:mod:`ocp.maneuvers.progress`)."""
     from ocp.steady.solver import trim
 
     check_keys(task, SOLVE_TASK_KEYS, f"task '{task.get('name', 'solve')}'")
@@ -111,7 +113,7 @@ def solve_task(task: dict, progress=None):
     problem = maneuver_from_dict(model, problem_table, trims)
     options = dict(problem.solve_options)
     options.setdefault("on_failure", "return")
-    solution = problem.solve(**options, callback=progress)
+    solution = problem.solve(**options, progress=progress)
     return model, solution, trims
 
 
@@ -144,7 +146,7 @@ def write_solution_csv(solution, path: Path) -> str:
 
 def run_solve_task(task: dict, out: Path, name: str) -> TaskResult:
     check_solve_task(task, name)
-    model, solution, _ = solve_task(task)
+    model, solution, _ = solve_task(task, current_reporter())  # ``ocp run`` may set one
     data = solution.to_dict(series=False)
     files = [write_json(out / f"{name}.json", data), write_solution_csv(solution, out / f"{name}.csv")]
     if flag(task, "plot", True, f"task '{name}'"):
