@@ -1,10 +1,11 @@
-"""``ocp run FILE``: run the tasks of a TOML scenario file and write results and plots."""
+"""``ocp run FILE``: run the tasks of a TOML scenario file and write results and plots (and, with
+``--report``, one HTML page of them all)."""
 
 from __future__ import annotations
 
 import sys
 
-from ocp.cli.common import print_json
+from ocp.cli.common import print_json, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
 
 
@@ -13,18 +14,31 @@ def add_parser(sub) -> None:
     p.add_argument("file", help="scenario file (e.g. scenarios/quickstart.toml), or a built-in scenario name")
     p.add_argument("--out", help="output folder (default: the file's 'output', else out/<file name>)")
     p.add_argument("--json", action="store_true", help="print the task results as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    p.add_argument(
+        "--report",
+        metavar="FILE.html",
+        help="also write one self-contained HTML page of every task's tables, verdicts and figures "
+        "(in the --units display units); written when a task fails too",
+    )
     add_strict_flag(p)
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from ocp.core.progress import reporting
+    from ocp.maneuvers.progress import SolveProgress
     from ocp.scenario.loader import run_scenario
 
+    report = writable_path(args.report, "report")  # before any task runs
+    quiet = args.json or args.quiet
+
     def progress(line: str) -> None:
-        if not args.json:
+        if not quiet:
             print(line, file=sys.stderr)
 
-    results = run_scenario(args.file, args.out, progress=progress, units=args.units)
+    with reporting(None if quiet else SolveProgress(prefix="    ")):  # the solve tasks' progress
+        results = run_scenario(args.file, args.out, progress=progress, units=args.units, report=report)
     if args.json:
         print_json(
             [

@@ -29,10 +29,14 @@ A scenario is checked whole before its first task runs: the file (UTF-8 TOML of 
 files and so must be distinct and free of path separators (nothing is written outside the output
 folder). The ``output`` folder a file names must be relative and stay below the working folder;
 ``--out`` (``out_dir``) may be anywhere.
+
+``--report FILE.html`` (``report``) writes one self-contained HTML page of every task's tables,
+verdicts and figures (:mod:`ocp.report`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from collections.abc import Callable
 from importlib import resources
@@ -40,7 +44,7 @@ from pathlib import Path
 
 from ocp.core.errors import OcpError, ScenarioError, shorten
 from ocp.scenario.tasks import TASK_CHECKS, TASK_KINDS
-from ocp.scenario.values import TaskResult, check_task_name
+from ocp.scenario.values import TaskResult, check_task_name, variable_units
 
 MAX_SCENARIO_BYTES = 10_000_000
 """Largest scenario file read, bytes (the shipped ones are a few kB)."""
@@ -171,20 +175,30 @@ def run_scenario(
     out_dir: str | Path | None = None,
     progress: Callable[[str], None] | None = None,
     units: str | None = None,
+    report: str | Path | None = None,
 ) -> list[TaskResult]:
     """Run every task of a scenario file; returns their results (failed tasks included).
 
-    ``units`` (``si``, ``imperial``, ``aviation``) chooses the display units of the summaries and
-    plots; it overrides the file's ``units``, which overrides the current system."""
+    ``units`` (``si``, ``imperial``, ``aviation``) chooses the display units of the summaries,
+    plots and report; it overrides the file's ``units``, which overrides the current system.
+
+    ``report``: a file to write one self-contained HTML page of every task's tables, verdicts and
+    figures to (:mod:`ocp.report`). It is checked writable before the first task runs and written
+    atomically when the tasks are done; also when a task failed, or stopped the scenario with an
+    error (that task shown with its error, the ones after it as not run; the error is raised after
+    the report is written). An interrupt writes no report and leaves an existing file untouched."""
     from ocp.core.display import check_system, display_units
+    from ocp.core.files import check_writable
 
     data = load_scenario(path)
     system = check_system(units if units is not None else data.get("units"))
+    if report is not None:
+        report = check_writable(report, "report")
     with display_units(system):
-        return _run_tasks(data, out_dir, progress)
+        return _run_tasks(data, out_dir, progress, report)
 
 
-def _run_tasks(data: dict, out_dir, progress) -> list[TaskResult]:
+def _run_tasks(data: dict, out_dir, progress, report: Path | None = None) -> list[TaskResult]:
     check_scenario(data)
     out = output_folder(data, out_dir)
     if out.exists() and not out.is_dir():
@@ -193,10 +207,34 @@ def _run_tasks(data: dict, out_dir, progress) -> list[TaskResult]:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ScenarioError(f"cannot create output folder '{shorten(str(out))}': {exc.strerror}") from None
-    results = []
+    results: list[TaskResult] = []
     for k, task in enumerate(data["task"]):
         name = task_name(task, k)
         if progress:
             progress(f"[{k + 1}/{len(data['task'])}] {task['kind']} {name}")
-        results.append(TASK_KINDS[task["kind"]](task, out, name))
+        try:
+            result = TASK_KINDS[task["kind"]](task, out, name)
+        except OcpError as exc:
+            from ocp.core import interrupts
+
+            if report is not None and not interrupts.pending():  # not a failure an interrupt caused
+                later = [(task_name(t, j), t["kind"]) for j, t in enumerate(data["task"]) if j > k]
+                with contextlib.suppress(OcpError):  # the task's error is the one to report
+                    _write_report(data, results, report, progress, (name, task["kind"], str(exc)), later)
+            raise
+        if not result.units:
+            result.units = variable_units(task)
+        results.append(result)
+    if report is not None:
+        _write_report(data, results, report, progress)
     return results
+
+
+def _write_report(data: dict, results, path: Path, progress, error=None, not_run=()) -> None:
+    from ocp.report import write_report
+
+    title = data.get("title") or Path(data["_path"]).stem
+    description, source = data.get("description"), data["_path"]
+    write_report(results, path, title, description=description, source=source, error=error, not_run=not_run)
+    if progress:
+        progress(f"wrote report {shorten(str(path))}")

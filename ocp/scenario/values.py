@@ -29,6 +29,7 @@ class TaskResult:
     files: list[str] = field(default_factory=list)
     data: dict = field(default_factory=dict)
     within_envelope: bool = True  # False when a result lies outside the model's data envelope
+    units: dict[str, str] = field(default_factory=dict)  # SI unit of each variable of the model (reports)
 
 
 def check_keys(task: dict, allowed: set[str], where: str) -> None:
@@ -106,6 +107,19 @@ def model_for(task: dict):
     if not isinstance(task.get("model"), str):
         raise ScenarioError(f"model must be a model name (text), got {shorten(repr(task.get('model')))}")
     return load_model(task["model"], **options)
+
+
+def variable_units(task: dict) -> dict[str, str]:
+    """The SI unit of every state, control, parameter and output of a task's model (empty when the
+    model cannot be loaded): what a report needs to show a result's named values."""
+    try:
+        model = model_for(task)
+    except OcpError:
+        return {}
+    units: dict[str, str] = {}
+    for schema in (model.states, model.controls, model.parameters, model.outputs):
+        units.update({v.name: v.unit for v in schema})
+    return units
 
 
 def trim_kwargs(task: dict, model, where: str) -> dict:
