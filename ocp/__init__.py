@@ -118,6 +118,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:  # the same names, for type checkers and editors
     from ocp.ccode.generate import CodegenResult, CompiledModel, codegen, load_compiled
+    from ocp.core.display import display_units, set_display_units
     from ocp.core.errors import (
         CodegenError,
         InputError,
@@ -128,7 +129,6 @@ if TYPE_CHECKING:  # the same names, for type checkers and editors
         TrimError,
         UnknownNameError,
     )
-    from ocp.core.display import display_units, set_display_units
     from ocp.core.model import Model
     from ocp.core.registry import available_models, load_model
     from ocp.core.variables import Schema, Variable
