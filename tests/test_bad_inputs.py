@@ -104,7 +104,7 @@ CLI_CASES = [
     # --- models and names --------------------------------------------------------------------------
     cli("unknown-model", "simulate cessna --duration 1", 2, "unknown model 'cessna'", "allowed: beaver"),
     cli("long-model-name", ["trim", LONG], 2, "unknown model 'xxx", "allowed: beaver"),
-    cli("model-option-unknown", "trim beaver:b747", 2, "takes no ':option'"),
+    cli("model-option-unknown", "trim beaver:b747", 2, "takes no ':b747' in its name"),
     # --- simulate ------------------------------------------------------------------------------------
     cli("sim-duration-1e7", "simulate beaver --duration 1e7", 2, "--duration 1e+07 s", "at most 1,000,000"),
     cli("sim-duration-1e308", "simulate beaver --duration 1e308", 2, "--duration", "MAX_TIME_SAMPLES"),

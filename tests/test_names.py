@@ -43,7 +43,11 @@ def test_name_option_selects_the_data_set():
 
 @pytest.mark.parametrize(
     ("name", "message"),
-    [("beaver:x", "takes no ':option'"), ("linear_aero:", "give the data"), (3, "must be a string")],
+    [
+        ("beaver:x", "takes no ':x' in its name; give options as 'beaver:key=value"),
+        ("linear_aero:", "give the data"),
+        (3, "must be a string"),
+    ],
 )
 def test_bad_name_options_are_clear(name, message):
     with pytest.raises(InputError, match=message):
