@@ -40,6 +40,12 @@ def build_parser() -> argparse.ArgumentParser:
         importlib.import_module(f"ocp.cli.{name}_command").add_parser(sub)
     for command in sub.choices.values():
         command.add_argument(
+            "--jsbsim-root",
+            metavar="DIR",
+            help="JSBSim root folder (with aircraft/, engine/, systems/) for jsbsim:AIRCRAFT models "
+            "(default: $JSBSIM_ROOT, else the jsbsim package's own)",
+        )
+        command.add_argument(
             "--units",
             metavar="SYSTEM",
             help="display units of printed reports, tables and plots: si (default), imperial or "
@@ -83,6 +89,8 @@ def _run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        if args.jsbsim_root is not None:
+            _use_jsbsim_root(args.jsbsim_root)
         if args.units is not None:
             from ocp.core.display import set_display_units
 
@@ -112,6 +120,17 @@ def _run(argv: list[str] | None) -> int:
             f"(set {TRACEBACK_VARIABLE}=1 to see where)"
         )
         return 1
+
+
+def _use_jsbsim_root(folder: str) -> None:
+    """``--jsbsim-root DIR``: the folder jsbsim:AIRCRAFT models are read from (as ``JSBSIM_ROOT``)."""
+    from pathlib import Path
+
+    from ocp.core.errors import InputError, shorten
+
+    if not Path(folder).is_dir():
+        raise InputError(f"--jsbsim-root: '{shorten(folder)}' is not a folder")
+    os.environ["JSBSIM_ROOT"] = str(Path(folder).resolve())
 
 
 def _one_line(text: str) -> str:

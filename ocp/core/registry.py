@@ -29,6 +29,7 @@ BUILT_IN = {
     "beaver": "ocp.models.beaver:Beaver",
     "f16": "ocp.models.f16:F16",
     "f4_climb": "ocp.models.climb:ClimbVehicle",
+    "jsbsim": "ocp.jsbsim.model:JSBSimAircraft",
     "linear_aero": "ocp.models.derivatives:DerivativeAircraft",
 }
 # old name -> new name; the old name still loads, with a DeprecationWarning

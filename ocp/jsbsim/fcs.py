@@ -1,0 +1,286 @@
+"""Flight-control and system components (``<flight_control>``, ``<autopilot>``, ``<system>``) as
+property definitions, following JSBSim's FGFCSComponent and its subclasses.
+
+Static components are exact: ``summer``, ``pure_gain``, ``scheduled_gain``, ``aerosurface_scale``,
+``switch``, ``fcs_function``, ``deadband``, each with ``clipto``. A component's value is written to
+``fcs/<name>`` (its name lower-cased, spaces as '-', unless the name is a property path) and to every
+``<output>``.
+
+Dynamic components enter at their steady state for a constant input (``fcs_dynamics="steady"``,
+the default), which is also what JSBSim computes on its first frame: ``actuator`` (lag, rate limit
+and hysteresis have no effect; deadband, bias and clipto apply), ``kinematic`` (the commanded
+detent position), ``lag_filter`` (gain 1), ``lead_lag_filter`` (C2/C4), ``second_order_filter``
+(C3/C6), ``washout_filter`` (0), ``sensor`` without noise, drift or quantization (input plus bias).
+An ``integrator`` or ``pid`` has no steady state unless its input is identically zero (an engaged
+autopilot): then it stays at 0, otherwise it is a ModelError. With ``fcs_dynamics="error"`` every
+dynamic component that the forces need is a ModelError. Components of other types are a ModelError
+when (and only when) the forces depend on them; each error names the element, file and line.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from ocp.jsbsim.files import Node
+from ocp.jsbsim.functions import constant, if_else, translate
+from ocp.jsbsim.properties import Resolver, normalize
+from ocp.jsbsim.tables import Table
+
+STATIC = ("summer", "pure_gain", "scheduled_gain", "aerosurface_scale", "switch", "fcs_function", "deadband")
+STEADY = ("actuator", "kinematic", "lag_filter", "lead_lag_filter", "second_order_filter", "washout_filter",
+          "sensor", "integrator", "pid")  # fmt: skip
+OTHER = ("accelerometer", "gyro", "magnetometer", "waypoint_heading", "waypoint_distance", "angle",
+         "distributor", "linear_actuator")  # fmt: skip
+_COMPONENT_CHILDREN_IGNORED = ("description",)
+
+
+def component_property(name: str) -> str:
+    """The property a component named ``name`` writes (JSBSim's FGFCSComponent::bind)."""
+    if "/" in name:
+        return normalize(name)
+    return "fcs/" + "".join("-" if ch.isspace() else ch.lower() for ch in name)
+
+
+def _param(node: Node | None, resolver: Resolver, default: float):
+    """A number or a property reference (FGParameterValue); ``default`` when the element is absent."""
+    if node is None:
+        return default
+    return resolver.value(node.text, node)
+
+
+def _clip(node: Node, resolver: Resolver, x):
+    clip = node.find("clipto")
+    if clip is None:
+        return x
+    lo, hi = clip.find("min"), clip.find("max")
+    if lo is None or hi is None:
+        return x  # JSBSim ignores an incomplete <clipto>
+    if clip.attrib.get("type") == "cyclic":
+        raise clip.error("cyclic clipping is not supported")
+    return ca.fmin(ca.fmax(x, _param(lo, resolver, 0.0)), _param(hi, resolver, 0.0))
+
+
+def _inputs(node: Node, resolver: Resolver) -> list:
+    return [resolver.value(inp.text, inp) for inp in node.findall("input")]
+
+
+def _one_input(node: Node, resolver: Resolver):
+    inputs = node.findall("input")
+    if len(inputs) != 1:
+        raise node.error(f"<{node.tag}> takes one <input>, found {len(inputs)}")
+    return resolver.value(inputs[0].text, inputs[0])
+
+
+def _condition(node: Node, resolver: Resolver):
+    """A <test> (or nested condition) as 1/0: data lines 'prop OP value', logic AND (default) or OR."""
+    logic = node.attrib.get("logic", "AND")
+    if logic not in ("AND", "OR"):
+        raise node.error(f"unknown logic '{logic}' (AND or OR)")
+    terms = [_comparison(line, node, resolver) for line in node.lines()]
+    terms += [_condition(child, resolver) for child in node.children if child.tag == node.tag]
+    if not terms:
+        raise node.error("empty condition")
+    out = None
+    for t in terms:
+        c = constant(t)
+        if c is not None:
+            if logic == "AND" and c == 0.0:
+                return 0.0
+            if logic == "OR" and c != 0.0:
+                return 1.0
+            continue
+        out = t if out is None else (ca.fmin(out, t) if logic == "AND" else ca.fmax(out, t))
+    if out is None:
+        return 1.0 if logic == "AND" else 0.0
+    return out
+
+
+_OPS = {"==": "eq", "eq": "eq", "!=": "ne", "ne": "ne", ">": "gt", "gt": "gt", ">=": "ge", "ge": "ge",
+        "<": "lt", "lt": "lt", "<=": "le", "le": "le"}  # fmt: skip
+
+
+def _comparison(line: str, node: Node, resolver: Resolver):
+    parts = line.split()
+    if len(parts) != 3 or parts[1].lower() not in _OPS:
+        raise node.error(f"a condition reads 'property OP value', not '{line}'")
+    a, b = resolver.value(parts[0], node), resolver.value(parts[2], node)
+    op = _OPS[parts[1].lower()]
+    ca_, cb_ = constant(a), constant(b)
+    if ca_ is not None and cb_ is not None:
+        return float({"eq": ca_ == cb_, "ne": ca_ != cb_, "gt": ca_ > cb_, "ge": ca_ >= cb_,
+                      "lt": ca_ < cb_, "le": ca_ <= cb_}[op])  # fmt: skip
+    expr = {"eq": a == b, "ne": a != b, "gt": a > b, "ge": a >= b, "lt": a < b, "le": a <= b}[op]
+    return ca.if_else(expr, 1.0, 0.0)
+
+
+def _switch(node: Node, resolver: Resolver):
+    default = 0.0
+    default_node = node.find("default")
+    tests = []
+    for child in node.children:
+        if child.tag == "test":
+            tests.append(child)
+        elif child.tag not in ("default", "clipto", "output", "description", "delay"):
+            raise child.error("unknown element of a <switch>")
+    if default_node is not None:
+        default = lambda: resolver.value(default_node.attrib.get("value", "0"), default_node)  # noqa: E731
+    else:
+        default = lambda: 0.0  # noqa: E731
+
+    def chain(i):
+        if i == len(tests):
+            return default()
+        test = tests[i]
+        return if_else(
+            _condition(test, resolver),
+            lambda: resolver.value(test.attrib.get("value", "0"), test),
+            lambda: chain(i + 1),
+        )
+
+    return chain(0)
+
+
+def _aerosurface_scale(node: Node, resolver: Resolver):
+    x = _one_input(node, resolver)
+    domain, rng = node.find("domain"), node.find("range")
+    if rng is None or rng.find("min") is None or rng.find("max") is None:
+        raise node.error("an aerosurface_scale needs <range> with <min> and <max>")
+    in_min, in_max = -1.0, 1.0
+    if domain is not None and domain.find("min") is not None and domain.find("max") is not None:
+        in_min, in_max = domain.find("min").number(), domain.find("max").number()
+    out_min, out_max = rng.find("min").number(), rng.find("max").number()
+    zero = node.find("zero_centered")
+    zero_centered = zero is None or zero.text.strip() not in ("0", "false")
+    if zero_centered:
+        # JSBSim: 0 at 0, else scaled by the side's ratio; written so that the derivative at 0 is
+        # the positive side's (not the zero of a separate x == 0 branch)
+        pos = x / in_max * out_max if in_max != 0 else 0.0 * x
+        neg = x / in_min * out_min if in_min != 0 else 0.0 * x
+        y = ca.if_else(x >= 0, pos, neg)
+    else:
+        y = out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min)
+    return y * _param(node.find("gain"), resolver, 1.0)
+
+
+def _static(node: Node, resolver: Resolver):
+    tag = node.tag
+    if tag == "summer":
+        total = sum(_inputs(node, resolver), 0.0)
+        bias = node.find("bias")
+        return total + (bias.number() if bias is not None else 0.0)
+    if tag == "pure_gain":
+        return _param(node.find("gain"), resolver, 1.0) * _one_input(node, resolver)
+    if tag == "scheduled_gain":
+        table = Table(node.require("table")).expression(lambda text, n: resolver.value(text, n))
+        return _param(node.find("gain"), resolver, 1.0) * table * _one_input(node, resolver)
+    if tag == "aerosurface_scale":
+        return _aerosurface_scale(node, resolver)
+    if tag == "switch":
+        return _switch(node, resolver)
+    if tag == "fcs_function":
+        return translate(node.require("function"), resolver)
+    if tag == "deadband":
+        x = _one_input(node, resolver)
+        half = 0.5 * _param(node.find("width"), resolver, 0.0)
+        y = ca.if_else(x < -half, x + half, ca.if_else(x > half, x - half, 0.0))
+        return y * _param(node.find("gain"), resolver, 1.0)
+    raise node.error("internal: not a static component")
+
+
+def _filter_constant(node: Node, resolver: Resolver, name: str, default: float):
+    return _param(node.find(name), resolver, default)
+
+
+def _steady(node: Node, resolver: Resolver, mode: str):
+    tag = node.tag
+    if mode != "steady":
+        raise node.error(
+            f"the dynamic component <{tag}> is not translated (fcs_dynamics='error'); with "
+            "fcs_dynamics='steady' it enters at its steady state"
+        )
+    if tag == "actuator":
+        x = _one_input(node, resolver)
+        width = _param(node.find("deadband_width"), resolver, 0.0)
+        if constant(width) != 0.0:
+            half = 0.5 * width
+            x = ca.if_else(x < -half, x + half, ca.if_else(x > half, x - half, 0.0))
+        return x + _param(node.find("bias"), resolver, 0.0)
+    if tag == "kinematic":
+        detents = [s.require("position").number() for s in node.require("traverse").findall("setting")]
+        if len(detents) < 2:
+            raise node.error("a kinematic component needs at least two <setting> elements")
+        x = _one_input(node, resolver)
+        if node.find("noscale") is None:
+            x = x * detents[-1]
+        return ca.fmin(ca.fmax(x, detents[0]), detents[-1])
+    if tag == "lag_filter":
+        return _one_input(node, resolver)
+    if tag == "washout_filter":
+        return 0.0 * _one_input(node, resolver)
+    if tag == "lead_lag_filter":
+        c2, c4 = (_filter_constant(node, resolver, k, 0.0) for k in ("c2", "c4"))
+        return c2 / c4 * _one_input(node, resolver)
+    if tag == "second_order_filter":
+        c3, c6 = (_filter_constant(node, resolver, k, 0.0) for k in ("c3", "c6"))
+        return c3 / c6 * _one_input(node, resolver)
+    if tag == "sensor":
+        for unsupported in ("noise", "drift_rate", "quantization", "gain"):
+            if node.find(unsupported) is not None:
+                raise node.find(unsupported).error(f"sensor <{unsupported}> is not supported")
+        return _one_input(node, resolver) + _param(node.find("bias"), resolver, 0.0)
+    # integrator, pid: steady only when the input is identically zero
+    x = _one_input(node, resolver)
+    if constant(x) != 0.0:
+        raise node.error(
+            f"<{tag}> integrates its input, which is not zero here: it has no steady state; "
+            "disengage the loop (set the property that switches it off) or remove the component"
+        )
+    return 0.0
+
+
+def _builder(node: Node, mode: str):
+    def build(resolver: Resolver):
+        if node.tag in STATIC:
+            y = _static(node, resolver)
+        elif node.tag in STEADY:
+            y = _steady(node, resolver, mode)
+        else:
+            raise node.error(f"the component <{node.tag}> is not supported by the translator")
+        y = _clip(node, resolver, y)
+        c = constant(y)
+        return c if c is not None else y
+
+    return build
+
+
+def register_system(node: Node, resolver: Resolver, mode: str):
+    """Register the properties that a ``<flight_control>``, ``<autopilot>`` or ``<system>`` writes:
+    ``<property value=...>`` constants and every component's outputs."""
+    for child in node.children:
+        if child.tag == "property":
+            resolver.constants[normalize(child.text)] = float(child.attrib.get("value", 0.0))
+        elif child.tag == "channel":
+            for comp in child.children:
+                if comp.tag in ("description", "property"):
+                    if comp.tag == "property":
+                        resolver.constants[normalize(comp.text)] = float(comp.attrib.get("value", 0.0))
+                    continue
+                _register_component(comp, resolver, mode)
+        elif child.tag in STATIC + STEADY + OTHER:
+            _register_component(child, resolver, mode)
+
+
+def _register_component(comp: Node, resolver: Resolver, mode: str):
+    name = comp.attrib.get("name")
+    targets = [component_property(name)] if name else []
+    targets += [normalize(out.text) for out in comp.findall("output")]
+    build = _builder(comp, mode)
+    cache = {}
+
+    def shared(resolver, build=build):  # one translation for all the component's outputs
+        if "value" not in cache:
+            cache["value"] = build(resolver)
+        return cache["value"]
+
+    for target in dict.fromkeys(targets):
+        resolver.define(target, shared, comp, f"<{comp.tag} name='{name}'>")

@@ -1,0 +1,214 @@
+"""JSBSim properties: the names that aircraft files read, in JSBSim's own units (ft, slug, lbf, psf,
+Rankine, rad or deg as named).
+
+:func:`state_properties` derives the properties JSBSim's C++ models publish (FGAuxiliary,
+FGAerodynamics, FGAtmosphere, FGPropagate) from a flight state; :class:`Resolver` answers a property
+name from those, from the definitions the aircraft files make (functions, flight-control components)
+and from constants, each translated once and only when asked for. A property nobody defines is a
+ModelError naming it and where it is read; a definition that depends on itself is one too.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import casadi as ca
+
+from ocp.jsbsim.files import Node
+
+RADTODEG = 180.0 / math.pi
+KTSTOFPS = 1852.0 / (3600 * 0.3048)
+# JSBSim's standard-day sea-level density (FGAtmosphere): p / (R T), R from R* and the molar mass
+_RENG = 8.31432 / 28.9645e-3 / (0.3048**2 * 1.8)  # ft^2/(s^2 R)
+STD_SL_DENSITY = 2116.228 / (_RENG * 518.67)  # slug/ft^3
+
+#: surfaces whose position JSBSim's FCS publishes in rad, deg, norm and magnitude
+SURFACES = ("elevator", "left-aileron", "right-aileron", "rudder", "flap", "speedbrake", "spoiler")
+
+_INDEX_ZERO = re.compile(r"\[0\](?=/|$)")
+
+
+def normalize(name: str) -> str:
+    """A property name as JSBSim's property tree compares it: stripped, ``x[0]`` written ``x``."""
+    return _INDEX_ZERO.sub("", name.strip())
+
+
+@dataclass
+class Definition:
+    """A property that an aircraft file defines: ``build(resolver)`` gives its expression."""
+
+    build: Callable
+    node: Node
+    what: str
+
+
+class Resolver:
+    """Property name -> CasADi expression (JSBSim units), each built once, on demand."""
+
+    def __init__(self, base: dict, constants: dict | None = None):
+        self.base = {normalize(k): v for k, v in base.items()}
+        self.constants = {normalize(k): float(v) for k, v in (constants or {}).items()}
+        self.definitions: dict[str, Definition] = {}
+        self.conflicts: dict[str, list[Definition]] = {}
+        self.cache: dict[str, object] = {}
+        self._active: list[str] = []
+
+    def define(self, name: str, build: Callable, node: Node, what: str):
+        name = normalize(name)
+        if name in self.definitions:
+            self.conflicts.setdefault(name, [self.definitions[name]]).append(Definition(build, node, what))
+            return
+        self.definitions[name] = Definition(build, node, what)
+
+    def defines(self, name: str) -> bool:
+        name = normalize(name)
+        return name in self.base or name in self.definitions or name in self.constants
+
+    def value(self, text: str, node: Node):
+        """A property reference as written in a file (``name`` or ``-name``), or a number."""
+        text = text.strip()
+        try:
+            return float(text)
+        except ValueError:
+            pass
+        if text.startswith("-"):
+            return -self.get(text[1:], node)
+        return self.get(text, node)
+
+    def get(self, name: str, node: Node):
+        name = normalize(name)
+        if name in self.cache:
+            return self.cache[name]
+        if name in self._active:
+            loop = " -> ".join([*self._active[self._active.index(name) :], name])
+            raise node.error(f"property '{name}' depends on itself ({loop}); such loops are not supported")
+        self._active.append(name)
+        try:
+            result = self._build(name, node)
+        finally:
+            self._active.pop()
+        self.cache[name] = result
+        return result
+
+    def _build(self, name: str, node: Node):
+        if name in self.conflicts or (name in self.base and name in self.definitions):
+            writers = self.conflicts.get(name, [self.definitions.get(name)])
+            listed = "; ".join(f"{d.what} at {d.node.where()}" for d in writers if d is not None)
+            also = " and the flight state or a control" if name in self.base else ""
+            raise node.error(
+                f"property '{name}' is written by several components ({listed}){also}; the value "
+                "then depends on the order of execution within a frame, which is not translated"
+            )
+        if name in self.base:
+            return self.base[name]
+        if name in self.definitions:
+            return self.definitions[name].build(self)
+        surface = _surface_form(name)
+        if surface is not None:
+            return self._surface(*surface, node)
+        if name in self.constants:
+            return self.constants[name]
+        raise node.error(
+            f"property '{name}' is neither derived from the flight state by this translator nor "
+            "defined by the aircraft's files (functions, flight-control or system components, "
+            "<property> declarations)"
+        )
+
+    def _surface(self, surface: str, form: str, node: Node):
+        """JSBSim's FCS keeps rad and deg of a surface together (writing one sets the other), the
+        magnitude from rad, the normalized position on its own; unwritten positions are 0."""
+        rad, deg = f"fcs/{surface}-pos-rad", f"fcs/{surface}-pos-deg"
+        if form == "norm":
+            return self.constants.get(f"fcs/{surface}-pos-norm", 0.0)
+        if form == "mag":
+            return ca.fabs(self.get(rad, node))
+        if form == "rad" and deg in self.definitions:
+            return self.get(deg, node) / RADTODEG
+        if form == "deg" and rad in self.definitions:
+            return self.get(rad, node) * RADTODEG
+        return self.constants.get(f"fcs/{surface}-pos-{form}", 0.0)
+
+
+def _surface_form(name: str):
+    match = re.fullmatch(r"fcs/(mag-)?([a-z-]+)-pos-(rad|deg|norm)", name)
+    if not match or match.group(2) not in SURFACES:
+        return None
+    if match.group(1):
+        return (match.group(2), "mag") if match.group(3) == "rad" else None
+    return match.group(2), match.group(3)
+
+
+@dataclass
+class AirData:
+    """The inputs of :func:`state_properties`, JSBSim units: speeds ft/s, angles rad, rates rad/s,
+    altitudes ft, density slug/ft^3, pressure psf, temperature R."""
+
+    vt: object
+    alpha: object
+    beta: object
+    p: object
+    q: object
+    r: object
+    alphadot: object
+    betadot: object
+    h_sl: object
+    h_agl: object
+    phi: object
+    theta: object
+    psi: object
+    rho: object
+    sound_speed: object
+    pressure: object
+    temperature: object
+
+
+def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
+    """The state-derived properties JSBSim publishes; ``metrics`` holds ``wingarea`` (ft^2),
+    ``wingspan`` and ``chord`` (ft), ``incidence`` (rad) and the ``metrics/...`` properties;
+    ``rp_body_ft`` is the aerodynamic reference point from the c.g., body axes, ft."""
+    ca_, sa, cb, sb = ca.cos(s.alpha), ca.sin(s.alpha), ca.cos(s.beta), ca.sin(s.beta)
+    u, v, w = s.vt * ca_ * cb, s.vt * sb, s.vt * sa * cb
+    cphi, sphi, cth, sth = ca.cos(s.phi), ca.sin(s.phi), ca.cos(s.theta), ca.sin(s.theta)
+    qbar = 0.5 * s.rho * s.vt**2
+    S, b, c = metrics["wingarea"], metrics["wingspan"], metrics["chord"]
+    # height of the reference point above the c.g.: minus the down component of the offset
+    rx, ry, rz = rp_body_ft
+    rp_down = -sth * rx + sphi * cth * ry + cphi * cth * rz
+    out = {
+        "velocities/vt-fps": s.vt,
+        "velocities/vtrue-kts": s.vt / KTSTOFPS,
+        "velocities/mach": s.vt / s.sound_speed,
+        "velocities/u-aero-fps": u, "velocities/v-aero-fps": v, "velocities/w-aero-fps": w,
+        "velocities/u-fps": u, "velocities/v-fps": v, "velocities/w-fps": w,
+        "velocities/p-aero-rad_sec": s.p, "velocities/q-aero-rad_sec": s.q, "velocities/r-aero-rad_sec": s.r,
+        "velocities/p-rad_sec": s.p, "velocities/q-rad_sec": s.q, "velocities/r-rad_sec": s.r,
+        "velocities/ve-fps": ca.sqrt(2 * qbar / STD_SL_DENSITY),
+        "velocities/ve-kts": ca.sqrt(2 * qbar / STD_SL_DENSITY) / KTSTOFPS,
+        "velocities/h-dot-fps": u * sth - v * sphi * cth - w * cphi * cth,
+        "aero/alpha-rad": s.alpha, "aero/beta-rad": s.beta,
+        "aero/alpha-deg": s.alpha * RADTODEG, "aero/beta-deg": s.beta * RADTODEG,
+        "aero/mag-beta-rad": ca.fabs(s.beta), "aero/mag-beta-deg": ca.fabs(s.beta) * RADTODEG,
+        "aero/alphadot-rad_sec": s.alphadot, "aero/betadot-rad_sec": s.betadot,
+        "aero/alphadot-deg_sec": s.alphadot * RADTODEG, "aero/betadot-deg_sec": s.betadot * RADTODEG,
+        "aero/alpha-wing-rad": s.alpha + metrics["incidence"],
+        "aero/qbar-psf": qbar,
+        "aero/qbarUW-psf": 0.5 * s.rho * (u**2 + w**2),
+        "aero/qbarUV-psf": 0.5 * s.rho * (u**2 + v**2),
+        "aero/qbar-area": qbar * S,
+        "aero/bi2vel": b / (2 * s.vt),
+        "aero/ci2vel": c / (2 * s.vt),
+        "aero/h_b-cg-ft": s.h_agl / b,
+        "aero/h_b-mac-ft": (s.h_agl - rp_down) / b,
+        "position/h-sl-ft": s.h_sl, "position/h-agl-ft": s.h_agl,
+        "attitude/phi-rad": s.phi, "attitude/theta-rad": s.theta, "attitude/psi-rad": s.psi,
+        "attitude/roll-rad": s.phi, "attitude/pitch-rad": s.theta, "attitude/heading-true-rad": s.psi,
+        "attitude/phi-deg": s.phi * RADTODEG, "attitude/theta-deg": s.theta * RADTODEG,
+        "attitude/psi-deg": s.psi * RADTODEG,
+        "atmosphere/rho-slugs_ft3": s.rho, "atmosphere/a-fps": s.sound_speed,
+        "atmosphere/P-psf": s.pressure, "atmosphere/T-R": s.temperature,
+    }  # fmt: skip
+    out.update(metrics["properties"])
+    return out
