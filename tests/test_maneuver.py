@@ -338,7 +338,10 @@ def test_rate_limits_hold_and_make_the_control_continuous():
 def test_two_phases_linked_by_continuity():
     m = Maneuver(DoubleIntegrator())
     m.add_phase("accelerate", duration=(0.1, 5.0), intervals=4).initial(x=0.0, v=0.0).final(x=0.5)
-    m.add_phase("brake", duration=(0.1, 5.0), intervals=6, transcription="trapezoidal").final(x=1.0, v=0.0)
+    # bang-bang: the optimal control switches from +1 to -1 at the boundary, so it may jump there
+    m.add_phase(
+        "brake", duration=(0.1, 5.0), intervals=6, transcription="trapezoidal", link_controls="none"
+    ).final(x=1.0, v=0.0)
     m.minimize_time()
     sol = m.solve()
     a, b = sol.phase("accelerate"), sol.phase("brake")
@@ -350,6 +353,25 @@ def test_two_phases_linked_by_continuity():
     d = sol.to_dict()
     assert [p["name"] for p in d["mesh"]["phases"]] == ["accelerate", "brake"]
     assert d["mesh"]["nodes"] == 4 * 3 + 1 + 6 + 1
+
+
+def test_controls_are_continuous_across_phases_by_default():
+    """The same problem with the default link_controls: the control may not jump at the boundary,
+    so the bang-bang optimum (2 s) is out of reach and the control passes through the boundary."""
+    m = Maneuver(DoubleIntegrator())
+    m.add_phase("accelerate", duration=(0.1, 5.0), intervals=8).initial(x=0.0, v=0.0).final(x=0.5)
+    m.add_phase("brake", duration=(0.1, 5.0), intervals=8).final(x=1.0, v=0.0)
+    m.minimize_time()
+    sol = m.solve()
+    a, b = sol.phase("accelerate"), sol.phase("brake")
+    assert a.interpolate("u", [a.tf])[0] == pytest.approx(b.controls["u"][0], abs=1e-8)
+    assert sol.final_time > 2.0 + 1e-5  # the jump is smoothed over one interval: slightly slower
+    with pytest.raises(InputError, match="control u must be continuous"):
+        m2 = Maneuver(DoubleIntegrator())
+        m2.add_phase("one", duration=1.0, intervals=2).initial(x=0.0, v=0.0).final(u=1.0)
+        m2.add_phase("two", duration=1.0, intervals=2).initial(u=-1.0)
+        m2.minimize_time()
+        m2.solve()
 
 
 def test_initial_guess_from_simulation_and_linear_interpolation():

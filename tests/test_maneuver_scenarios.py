@@ -67,16 +67,20 @@ def test_reversal_respects_its_limits_at_every_node(reversal):
     assert np.all(n <= 9 + tol) and np.all(n >= -3 - tol)
     assert np.all(sol.states["alpha"] <= 25 * DEG + tol)
     assert np.all(sol.controls["throttle"] <= 0.77 + tol)
-    # the rate limits bind at the transcription's rate points (between them the control polynomial
-    # is free): differentiate the solved control polynomial there, inside its interval
+    # the rate limits hold on the whole control polynomial, not only at nodes: differentiate the
+    # solved polynomials by central differences on a dense grid inside every interval
     ph = sol.phases[0]
     tr = ph.transcription
-    inner = [s for s in tr.rate_nodes if np.min(np.abs(s - np.append(tr.starts, 1.0))) > 1e-9]
-    t = ph.t0 + ph.duration * np.array(inner)
+    local = np.linspace(0.02, 0.98, 25)
+    s = np.concatenate([tr.starts[k] + tr.fractions[k] * local for k in range(tr.intervals)])
+    t = ph.t0 + ph.duration * s
     dt = 1e-6 * ph.duration
     for name, limit in (("elevator", 60), ("aileron", 80), ("rudder", 120)):
         rate = (ph.interpolate(name, t + dt) - ph.interpolate(name, t - dt)) / (2 * dt)
         assert np.max(np.abs(rate)) <= limit * DEG * (1 + 1e-4), name
+    checks = {c["control"]: c for c in sol.rate_check()}
+    assert set(checks) == {"elevator", "aileron", "rudder", "throttle"}
+    assert all(c["holds"] and c["worst_violation"] <= 1e-6 for c in checks.values()), checks
 
 
 def test_reversal_time_is_physically_bounded(reversal):

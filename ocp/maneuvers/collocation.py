@@ -22,12 +22,13 @@ constant matrix, so the NLP evaluates the model once per node through ``Function
     defect    = X A^T - T F B^T           (F: dynamics at the nodes, T: phase duration)
     U_nodes   = U E                       (controls at the nodes)
     integral  = T L w                     (L: integrand at the nodes)
-    rate      = U R^T / T
+    rate      = U R^T / T           (LGR: Bernstein coefficients of the control's derivative)
     jump      = U C^T                     (control continuity between intervals)
 """
 
 from __future__ import annotations
 
+import math
 from functools import cache
 
 import casadi as ca
@@ -95,6 +96,27 @@ def lagrange_derivative(nodes: np.ndarray, t: np.ndarray) -> np.ndarray:
                     term *= (t - nodes[k]) / (nodes[j] - nodes[k])
             out[:, j] += term
     return out
+
+
+def bernstein_derivative_matrix(nodes: np.ndarray) -> np.ndarray:
+    """``W`` with ``W @ u`` the Bernstein coefficients (on [0, 1]) of the derivative of the
+    polynomial through the values ``u`` at ``nodes``: ``len(nodes) - 1`` rows (none for a constant).
+
+    A polynomial lies within the range of its Bernstein coefficients on the whole interval, so
+    bounds on these coefficients bound the derivative everywhere, not only at the nodes; for a
+    derivative of degree one (LGR degree 3) the coefficients are its end values and the bound is exact.
+    """
+    nodes = np.asarray(nodes, dtype=float)
+    n = nodes.size
+    if n < 2:
+        return np.zeros((0, n))
+    monomial = np.linalg.inv(np.vander(nodes, n, increasing=True))  # row k: coefficient of t^k
+    m = n - 2  # degree of the derivative
+    derivative = np.array([(k + 1) * monomial[k + 1] for k in range(m + 1)])
+    to_bernstein = np.array(
+        [[math.comb(i, k) / math.comb(m, k) if k <= i else 0.0 for k in range(m + 1)] for i in range(m + 1)]
+    )
+    return to_bernstein @ derivative
 
 
 def lgr_differentiation_matrix(degree: int) -> np.ndarray:
@@ -175,16 +197,19 @@ class Transcription:
                 o, fk = self.offsets[k], self.fractions[k]
                 tau, wq = lgr_points(int(d))
                 D = lagrange_derivative(np.append(tau, 1.0), tau)
-                Du = lagrange_derivative(tau, tau) / fk
                 for i in range(d):
                     for j in range(d + 1):
                         _push(A, o + i, o + j, D[i, j])
                     _push(B, o + i, o + i, fk)
-                    for j in range(d):
-                        _push(R, o + i, o + j, Du[i, j])
                     w[o + i] = fk * wq[i]
+                # rates: the Bernstein coefficients of the control polynomial's derivative bound it
+                # on the whole interval (convex hull), so limits on them hold between the nodes too
+                W = bernstein_derivative_matrix(tau) / fk
+                for i in range(W.shape[0]):
+                    for j in range(d):
+                        _push(R, len(rate_s), o + j, W[i, j])
+                    rate_s.append(self.starts[k] + fk * (i / (W.shape[0] - 1) if W.shape[0] > 1 else 0.5))
                 defect_s.extend(self.nodes[o : o + d])
-                rate_s.extend(self.nodes[o : o + d])
                 if k < n - 1:
                     ext = lagrange_basis(tau, [1.0])[0]
                     for j in range(d):

@@ -244,6 +244,43 @@ class ConstraintSet:
             self._add(
                 f"link {prev.phase.name}->{cur.phase.name}", cur, rows, expr, 0.0, 0.0, cur.sx[idx], 0.0
             )
+        self._link_controls(prev, cur)
+
+    def _link_controls(self, prev, cur) -> None:
+        """Controls continuous across the boundary: the previous phase's end value (for LGR its
+        polynomial's extrapolation) equals this phase's first. Linked: the phase's
+        ``link_controls`` and every control rate-limited in either phase (a jump is an infinite rate)."""
+        m = self.model
+        wanted = set(cur.phase.link_controls) | set(cur.phase.rates) | set(prev.phase.rates)
+        rows = []
+        for n in m.control_names:
+            if n not in wanted:
+                continue
+            i = m.controls.index(n)
+            end_lo, end_hi = prev.phase.final_conditions.get(n, (-INF, INF))
+            a_lo, a_hi = max(prev.u_lo[i, -1], end_lo), min(prev.u_hi[i, -1], end_hi)
+            b_lo, b_hi = cur.u_lo[i, 0], cur.u_hi[i, 0]
+            if max(a_lo, b_lo) > min(a_hi, b_hi):
+                raise InputError(
+                    f"phases '{prev.phase.name}' and '{cur.phase.name}': control {n} must be continuous, "
+                    f"but ends in [{a_lo:g}, {a_hi:g}] and starts in [{b_lo:g}, {b_hi:g}]; give "
+                    f"link_controls without {n} to let it jump"
+                )
+            if not (a_lo == a_hi == b_lo == b_hi):
+                rows.append(n)
+        if rows:
+            idx = m.controls.indices(rows)
+            expr = cur.U[idx, 0] - prev.Ue[idx, -1]
+            self._add(
+                f"control link {prev.phase.name}->{cur.phase.name}",
+                cur,
+                rows,
+                expr,
+                0.0,
+                0.0,
+                cur.su[idx],
+                0.0,
+            )
 
     # --- objective ------------------------------------------------------------------------------
     def objective(self, layouts):

@@ -23,6 +23,7 @@ variable's unit; ``"inf"`` / ``"-inf"``, or TOML's own ``inf`` / ``-inf``, for a
     tolerance = 1e-6                       # also max_refinements, max_degree, max_intervals,
                                            # max_iterations, solver_tolerance, hessian,
                                            # on_failure, resimulate, expand
+    regularization = 1e-4                  # weight of the control-rate penalty (0: none)
 
     [[phases]]                             # at least one
     name = "climb"
@@ -36,6 +37,7 @@ variable's unit; ``"inf"`` / ``"-inf"``, or TOML's own ``inf`` / ``-inf``, for a
     bounds = {h = [0, "20km"], alpha = ["-8deg", "8deg"], mach = [0.1, 1.8]}
     rate_limits = {elevator = "30deg/s"}   # symmetric, or [lower, upper]
     link = "all"                           # or a list of state names
+    link_controls = "all"                  # controls continuous from the previous phase: "none" or a list
     control_continuity = false
     guess = {method = "auto", states = {h = [100, 20000]}, controls = {alpha = "2deg"}}
 
@@ -52,6 +54,7 @@ from ocp.core.errors import InputError, ScenarioError, UnknownNameError, shorten
 from ocp.core.model import Model
 from ocp.core.units import parse_quantity
 from ocp.maneuvers.problem import Maneuver
+from ocp.maneuvers.regularization import check_weight
 
 TOP_KEYS = ("parameters", "scales", "t0", "objective", "mesh", "solve", "phases")
 MESH_KEYS = ("intervals", "degree", "transcription")
@@ -68,6 +71,7 @@ PHASE_KEYS = (
     "rate_limits",
     "link",
     "control_continuity",
+    "link_controls",
     "guess",
 )
 GUESS_KEYS = ("method", "states", "controls")
@@ -88,6 +92,7 @@ SOLVE_KEYS = (
     "expand",
     "accuracy",
     "max_time",
+    "regularization",
 )
 FREE = ("free", "none")
 OPEN = {"inf": math.inf, "+inf": math.inf, "-inf": -math.inf}
@@ -177,6 +182,11 @@ def maneuver_from_dict(model: Model, table: Mapping, trim_points: Mapping | None
     for entry in objective if isinstance(objective, list) else [objective]:
         _objective(problem, model, {"kind": entry} if isinstance(entry, str) else entry, trim_points)
     problem.solve_options = dict(_check_keys(table.get("solve", {}), SOLVE_KEYS, "[solve]"))
+    if "regularization" in problem.solve_options:  # a property of the problem, not of one solve
+        try:
+            problem.regularization = check_weight(problem.solve_options.pop("regularization"))
+        except InputError as exc:
+            raise ScenarioError(f"[solve] regularization: {exc}") from None
     if isinstance(problem.solve_options.get("max_time"), str):  # a duration with its unit, "10min"
         problem.solve_options["max_time"] = parse_quantity(
             problem.solve_options["max_time"], "s", what="[solve] max_time"
@@ -196,6 +206,13 @@ def _phase(problem: Maneuver, model: Model, t: dict, mesh: dict, trim_points, in
     link = t.get("link", "all")
     if link != "all" and not (isinstance(link, list) and all(isinstance(n, str) for n in link)):
         raise ScenarioError(f'{where}.link: give "all" or a list of state names, got {shorten(link)}')
+    link_controls = t.get("link_controls", "all")
+    if link_controls not in ("all", "none") and not (
+        isinstance(link_controls, list) and all(isinstance(n, str) for n in link_controls)
+    ):
+        raise ScenarioError(
+            f'{where}.link_controls: give "all", "none" or a list of control names, got {shorten(link_controls)}'
+        )
     continuity = t.get("control_continuity", False)
     if not isinstance(continuity, bool):
         raise ScenarioError(f"{where}.control_continuity: expected true or false, got {shorten(continuity)}")
@@ -207,6 +224,7 @@ def _phase(problem: Maneuver, model: Model, t: dict, mesh: dict, trim_points, in
         else _quantity(t["duration_guess"], "s", "duration_guess"),
         link=link,
         control_continuity=continuity,
+        link_controls=link_controls,
         **settings,
     )
     if "start" in t:

@@ -22,6 +22,7 @@ from ocp.core.limits import MANEUVER_WALL_TIME_S
 from ocp.maneuvers.constraints import ConstraintSet
 from ocp.maneuvers.guess import duration_guess, phase_guess
 from ocp.maneuvers.iterations import IterationMonitor
+from ocp.maneuvers.regularization import DEFAULT_WEIGHT, rate_penalty
 from ocp.maneuvers.solution import ManeuverSolution, PhaseTrajectory
 
 EXPAND_LIMIT = 100_000  # nodes x dynamics instructions up to which the NLP is expanded to SX
@@ -96,10 +97,12 @@ class ManeuverNLP:
         for prev, cur in zip(self.layouts, self.layouts[1:], strict=False):
             self.constraints.link(prev, cur)
         self.J, J_ref = self.constraints.objective(self.layouts)
+        self.regularization_weight = getattr(maneuver, "regularization", DEFAULT_WEIGHT)
+        J_reg = rate_penalty(self.layouts, self.regularization_weight, J_ref)
         w = [ca.vertcat(ca.vec(L.Xs), ca.vec(L.Us), L.Ts) for L in self.layouts]
         g = self.constraints.g
-        nlp = {"x": ca.vertcat(*w), "p": self.P, "f": self.J / J_ref, "g": g}
-        self.J_function = ca.Function("objective", [nlp["x"], self.P], [self.J])
+        nlp = {"x": ca.vertcat(*w), "p": self.P, "f": (self.J + J_reg) / J_ref, "g": g}
+        self.J_function = ca.Function("objective", [nlp["x"], self.P], [self.J, J_reg])
         self.monitor = None
         if progress is not None:
             self.monitor = IterationMonitor("iterations", progress, J_ref, {"mesh": mesh_index})
@@ -265,7 +268,7 @@ class ManeuverNLP:
             durations.append(T)
             phases.append(PhaseTrajectory(L.phase.name, self.model, L.tr, self.p_value, t0, T, X, U, L.sx))
             t0 += T
-        objective = float(self.J_function(w, self.p_value))
+        objective, penalty = (float(v) for v in self.J_function(w, self.p_value))
         defects = [
             np.abs(g[b.start : b.start + b.size])
             for b in self.constraints.blocks
@@ -284,6 +287,9 @@ class ManeuverNLP:
             max_defect=max_defect,
             violations=[] if success else self.constraints.violations(g, durations),
             constraint_series=self.constraints.series(g, phases, self.layouts),
+            rate_limits={ph.name: dict(ph.rates) for ph in self.maneuver.phases},
+            regularization=penalty,
+            regularization_weight=self.regularization_weight,
         )
 
 

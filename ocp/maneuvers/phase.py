@@ -88,6 +88,7 @@ class Phase:
         transcription: str,
         link,
         control_continuity: bool,
+        link_controls="all",
     ):
         self.maneuver = maneuver
         self.model = maneuver.model
@@ -113,6 +114,17 @@ class Phase:
             self.model.states.check_names(link)
             self.link = list(link)
         self.control_continuity = bool(control_continuity)
+        if link_controls == "all":
+            self.link_controls = list(self.model.control_names)
+        elif link_controls in ("none", None):
+            self.link_controls = []
+        else:
+            if isinstance(link_controls, str) or not all(isinstance(n, str) for n in link_controls):
+                raise InputError(
+                    f'phase \'{name}\': link_controls must be "all", "none" or a list of control names'
+                )
+            self.model.controls.check_names(link_controls)
+            self.link_controls = list(link_controls)
         self.initial_conditions: dict[str, tuple[float, float]] = {}
         self.final_conditions: dict[str, tuple[float, float]] = {}
         self.path_bounds: dict[str, tuple[float, float]] = {}

@@ -49,6 +49,7 @@ from ocp.core.registry import as_model
 from ocp.maneuvers.accuracy import RESIMULATION_TOLERANCE, check_tolerance
 from ocp.maneuvers.mesh import Mesh, RefinementSettings
 from ocp.maneuvers.phase import Expression, Phase, _number, as_range
+from ocp.maneuvers.regularization import DEFAULT_WEIGHT
 from ocp.maneuvers.verdict import judge
 
 if TYPE_CHECKING:
@@ -164,6 +165,8 @@ class Maneuver:
         self.phases: list[Phase] = []
         self.objective: list[ObjectiveTerm] = []
         self.objective_scale: float | None = None
+        #: weight of the control-rate penalty against chattering (:mod:`ocp.maneuvers.regularization`)
+        self.regularization = DEFAULT_WEIGHT
         #: keyword arguments for :meth:`solve` declared with the problem (e.g. by a scenario file)
         self.solve_options: dict = {}
 
@@ -182,6 +185,7 @@ class Maneuver:
         end=None,
         link="all",
         control_continuity: bool = False,
+        link_controls="all",
     ) -> Phase:
         """A new phase after the existing ones.
 
@@ -202,7 +206,11 @@ class Maneuver:
         link : "all" or list of str
             the states continuous with the previous phase
         control_continuity : bool
-            make the controls continuous between LGR intervals
+            make the controls continuous between LGR intervals (rate-limited controls always are)
+        link_controls : "all", "none" or list of str
+            the controls continuous with the previous phase's end (default all: a surface or a
+            throttle does not jump at a phase boundary; "none" for a bang-bang problem whose
+            optimum switches there); rate-limited controls are always linked
         """
         if not isinstance(name, str) or not name:
             raise InputError("a phase needs a non-empty name")
@@ -213,7 +221,9 @@ class Maneuver:
             mesh = Mesh.uniform(intervals, degree)
         elif mesh.intervals > MAX_INTERVALS_PER_PHASE:
             _integer(mesh.intervals, f"phase '{shorten(name)}': mesh intervals", 1, MAX_INTERVALS_PER_PHASE)
-        phase = Phase(self, name, duration, duration_guess, mesh, transcription, link, control_continuity)
+        phase = Phase(
+            self, name, duration, duration_guess, mesh, transcription, link, control_continuity, link_controls
+        )
         if start is not None:
             phase.initial(start)
         if end is not None:

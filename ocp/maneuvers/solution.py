@@ -166,6 +166,9 @@ class ManeuverSolution:
     accuracy: Accuracy | None = None
     refinement_note: str | None = None
     outside_envelope: list[EnvelopeViolation] = field(default_factory=list)
+    rate_limits: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
+    regularization: float = 0.0  # the rate penalty's value at the solution (not in ``objective``)
+    regularization_weight: float = 0.0
 
     def __repr__(self) -> str:
         return (
@@ -294,6 +297,8 @@ class ManeuverSolution:
             "accuracy": None if self.accuracy is None else self.accuracy.to_dict(),
             "refinement_note": self.refinement_note,
             "objective": self.objective,
+            "regularization": self.regularization,
+            "regularization_weight": self.regularization_weight,
             "initial_time": self.initial_time,
             "final_time": self.final_time,
             "iterations": self.iterations,
@@ -309,6 +314,8 @@ class ManeuverSolution:
             "final_outputs": self.final_outputs(),
             "phases": [{"name": p.name, "t0": p.t0, "tf": p.tf} for p in self.phases],
             "violations": self.violations,
+            "rate_check": self.rate_check(),
+            "chattering": self.chattering(),
             "units": self.units,
         }
         if series:
@@ -320,6 +327,20 @@ class ManeuverSolution:
                 "outputs": {k: v.tolist() for k, v in self.outputs.items()},
             }
         return out
+
+    def rate_check(self) -> list[dict]:
+        """Every rate limit checked on a dense grid of the control polynomials
+        (:func:`ocp.maneuvers.smoothness.rate_check`)."""
+        from ocp.maneuvers.smoothness import rate_check
+
+        return rate_check(self)
+
+    def chattering(self) -> dict[str, dict]:
+        """Each control's total variation against its smoothed version's
+        (:func:`ocp.maneuvers.smoothness.chattering`)."""
+        from ocp.maneuvers.smoothness import chattering
+
+        return chattering(self)
 
     def to_csv(self, path: str | Path) -> Path:
         """One row per node: phase, time, states, controls, outputs; the header names units."""
@@ -370,7 +391,13 @@ class ManeuverSolution:
         )
         lines += [
             f"{self.model.name}: {'solved' if self.success else 'FAILED'} ({self.status}{solver}), "
-            f"objective {self.objective:.8g}, final time {self.final_time:.6g} s",
+            f"objective {self.objective:.8g}, final time {self.final_time:.6g} s"
+            + (
+                f" (the rate regularization, weight {self.regularization_weight:g}, adds "
+                f"{self.regularization:.3g} to what IPOPT minimized)"
+                if self.regularization_weight
+                else ""
+            ),
             f"IPOPT {self.iterations} iterations in {self.solve_time_s:.3g} s; "
             f"{self.mesh_summary()['intervals']} intervals, max defect {self.max_defect:.2e}",
         ]
@@ -382,6 +409,9 @@ class ManeuverSolution:
             mesh = "not estimated" if a.mesh_error is None else f"{a.mesh_error:.3g} (limit {a.mesh_limit:g})"
             lines.append(f"accuracy: {'passed' if a.passed else 'FAILED'}; tolerance {a.tolerance:g} x nominal, "
                          f"mesh error estimate {mesh}")  # fmt: skip
+        from ocp.maneuvers.smoothness import smoothness_report
+
+        lines.extend(smoothness_report(self))
         lines.append(f"{'state':<14} {'final':>14} {'resim error':>12}  unit")
         resim = self.resimulation.max_error if self.resimulation else {}
         for name, value in self.final_state().items():
