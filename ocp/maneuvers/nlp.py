@@ -288,6 +288,7 @@ class ManeuverNLP:
             violations=[] if success else self.constraints.violations(g, durations),
             constraint_series=self.constraints.series(g, phases, self.layouts),
             rate_limits={ph.name: dict(ph.rates) for ph in self.maneuver.phases},
+            phase_bounds={ph.name: dict(ph.path_bounds) for ph in self.maneuver.phases},
             regularization=penalty,
             regularization_weight=self.regularization_weight,
         )

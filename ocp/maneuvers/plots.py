@@ -75,6 +75,8 @@ def maneuver_figure(solution, names: list[str] | None = None):
             ax.plot(resim.time, display(resimulated[name], unit, name)[0], "--", lw=1.0, color="C3")
             drawn.append(resimulated[name])
         draw_flat(ax, drawn, unit, name, variable_nominal(model, name))
+        if name in model.control_names:
+            _control_limits(ax, solution, name, unit)
         ax.set_ylabel(axis_label(name, display(np.array([0.0]), unit, name)[1]))
         ax.grid(alpha=0.3)
     _name_phases(solution, axes)
@@ -84,6 +86,8 @@ def maneuver_figure(solution, names: list[str] | None = None):
         handles.append(Line2D([], [], color="C3", lw=1.0, ls="--", label="re-simulation"))
     if len(solution.phases) > 1:
         handles.append(Line2D([], [], color="0.6", lw=0.8, ls=":", label="phase boundary"))
+    if any(n in model.control_names for n in names):
+        handles.append(Line2D([], [], color="0.45", lw=0.9, ls="--", label="control travel"))
     bottom = figure_legend(fig, handles)
     finish_figure(fig, f"{model.name}: optimal maneuver ({solution.status})", bottom=bottom)
     return fig
@@ -93,6 +97,31 @@ def plot_maneuver(solution, path: str | Path, names: list[str] | None = None) ->
     """States and controls (or the given names: states, controls, outputs) against time, into
     ``path``."""
     return save_figure(maneuver_figure(solution, names), path)
+
+
+def _control_limits(ax, solution, name: str, unit: str) -> None:
+    """A control's travel (the model's limits and the phases' bounds, the tighter) as dashed lines,
+    and its rate limit written on the panel."""
+    var = solution.model.controls[name]
+    bottom, top = ax.get_ylim()
+    for k, ph in enumerate(solution.phases):
+        lo, hi = var.lower, var.upper
+        bound = solution.phase_bounds.get(ph.name, {}).get(name)
+        if bound is not None:
+            lo, hi = max(lo, bound[0]), min(hi, bound[1])
+        for value in (lo, hi):
+            if math.isfinite(value):
+                shown = float(display(np.array([value]), unit, name)[0][0])
+                ax.hlines(shown, ph.t0, ph.tf, colors="0.45", linestyles="--", lw=0.9)
+                bottom, top = min(bottom, shown), max(top, shown)
+        rates = solution.rate_limits.get(ph.name, {}).get(name)
+        if rates and k == 0:
+            magnitude = max(abs(r) for r in rates if math.isfinite(r))
+            rate, rate_unit = display(np.array([magnitude]), unit if unit != "-" else "-", name)
+            per_s = f"{rate[0]:.3g} {rate_unit}/s" if rate_unit not in ("-", "") else f"{rate[0]:.3g}/s"
+            ax.set_title(f"rate limit {per_s}", fontsize=7, loc="right", color="0.35")
+    span = top - bottom or 1.0
+    ax.set_ylim(bottom - 0.05 * span, top + 0.05 * span)
 
 
 def _output(ph, name: str, t):

@@ -167,6 +167,7 @@ class ManeuverSolution:
     refinement_note: str | None = None
     outside_envelope: list[EnvelopeViolation] = field(default_factory=list)
     rate_limits: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
+    phase_bounds: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
     regularization: float = 0.0  # the rate penalty's value at the solution (not in ``objective``)
     regularization_weight: float = 0.0
 
