@@ -106,7 +106,7 @@ def _control_limits(ax, solution, name: str, unit: str) -> None:
     bottom, top = ax.get_ylim()
     for k, ph in enumerate(solution.phases):
         lo, hi = var.lower, var.upper
-        bound = solution.phase_bounds.get(ph.name, {}).get(name)
+        bound = getattr(solution, "phase_bounds", {}).get(ph.name, {}).get(name)
         if bound is not None:
             lo, hi = max(lo, bound[0]), min(hi, bound[1])
         for value in (lo, hi):
@@ -114,7 +114,7 @@ def _control_limits(ax, solution, name: str, unit: str) -> None:
                 shown = float(display(np.array([value]), unit, name)[0][0])
                 ax.hlines(shown, ph.t0, ph.tf, colors="0.45", linestyles="--", lw=0.9)
                 bottom, top = min(bottom, shown), max(top, shown)
-        rates = solution.rate_limits.get(ph.name, {}).get(name)
+        rates = getattr(solution, "rate_limits", {}).get(ph.name, {}).get(name)
         if rates and k == 0:
             magnitude = max(abs(r) for r in rates if math.isfinite(r))
             rate, rate_unit = display(np.array([magnitude]), unit if unit != "-" else "-", name)
