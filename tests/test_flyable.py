@@ -147,3 +147,31 @@ def test_rate_limited_controls_are_linked_even_when_not_asked():
     a, b = sol.phases
     assert a.interpolate("u", [a.tf])[0] == pytest.approx(b.controls["u"][0], abs=1e-8)
     assert math.isfinite(sol.objective)
+
+
+def test_replan_warm_starts_and_matches_a_cold_solve():
+    """A perturbed initial state: the warm re-plan reuses the NLP, needs fewer iterations than a
+    cold solve of the same problem and finds the same optimum."""
+    m = _rest_to_rest()
+    first = m.solve()
+    replanned = first.replan(initial={"x": 0.05, "v": 0.1})
+    assert replanned.success and replanned._nlp is first._nlp  # nothing rebuilt
+    cold = _rest_to_rest()
+    cold.phases[0].initial(x=0.05, v=0.1)
+    reference = cold.solve()
+    assert replanned.objective == pytest.approx(reference.objective, abs=1e-7)
+    assert replanned.iterations < reference.iterations
+    assert replanned.phases[0].states["x"][0] == pytest.approx(0.05)
+    shifted = replanned.replan(shift=0.3)  # receding horizon: from its own state 0.3 s in
+    assert shifted.success
+    assert shifted.phases[0].states["x"][0] == pytest.approx(replanned.at(0.3)["x"], abs=1e-9)
+    # a solution of another problem is a primal guess, not a warm start
+    other = _rest_to_rest(rate=5.0)
+    guessed = other.solve(warm_start=first)
+    assert guessed.success and guessed._nlp is not first._nlp
+    with pytest.raises(InputError, match="shift must lie inside"):
+        first.replan(shift=100.0)
+    with pytest.raises(InputError, match="give initial"):
+        first.replan()
+    with pytest.raises(InputError, match="warm_start must be a ManeuverSolution"):
+        m.solve(warm_start=3)

@@ -54,6 +54,7 @@ def calls(beaver):
         "Phase.initial": lambda: phase.initial(bogus_option=1.0),
         "Phase.final": lambda: phase.final(bogus_option=1.0),
         "Phase.rate_limits": lambda: phase.rate_limits(bogus_option=1.0),
+        "ManeuverSolution.replan": lambda: ocp.ManeuverSolution.replan(None, {"V": 50.0}, bogus_option=1.0),
         "_point": point,
     }
 
@@ -65,7 +66,7 @@ def test_every_kwargs_callable_is_covered(calls):
 @pytest.mark.parametrize(
     "name",
     ["load_model", "Model.__init__", "trim", "sweep", "Variable.with_", "Phase.bounds", "Phase.initial",
-     "Phase.final", "Phase.rate_limits"],
+     "Phase.final", "Phase.rate_limits", "ManeuverSolution.replan"],
 )  # fmt: skip
 def test_an_unknown_keyword_is_an_unknown_name_error(calls, name):
     if name not in public_kwargs_callables():

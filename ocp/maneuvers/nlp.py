@@ -25,6 +25,17 @@ from ocp.maneuvers.iterations import IterationMonitor
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT, rate_penalty
 from ocp.maneuvers.solution import ManeuverSolution, PhaseTrajectory
 
+#: IPOPT options of a warm start: begin at the given primal and dual values, barely pushed inside
+#: their bounds, with a small barrier parameter (the start is already near the optimum)
+WARM_START_OPTIONS = {
+    "warm_start_init_point": "yes",
+    "warm_start_bound_push": 1e-9,
+    "warm_start_bound_frac": 1e-9,
+    "warm_start_slack_bound_push": 1e-9,
+    "warm_start_slack_bound_frac": 1e-9,
+    "warm_start_mult_bound_push": 1e-9,
+    "mu_init": 1e-6,
+}
 EXPAND_LIMIT = 100_000  # nodes x dynamics instructions up to which the NLP is expanded to SX
 
 
@@ -107,6 +118,8 @@ class ManeuverNLP:
         if progress is not None:
             self.monitor = IterationMonitor("iterations", progress, J_ref, {"mesh": mesh_index})
         self.solver = self._solver(nlp)
+        self._nlp = nlp
+        self._warm_solver = None
         if self.monitor is not None:
             self.monitor.solver = self.solver
         self.build_time_s = time.perf_counter() - start
@@ -152,8 +165,22 @@ class ManeuverNLP:
                     )
                 lo[i, col], hi[i, col] = new_lo, new_hi
 
+    def refresh_bounds(self) -> None:
+        """Recompute the variable bounds from the phases as they are now (a re-plan changes the
+        initial state); the constraint structure stays."""
+        for L in self.layouts:
+            L.x_lo, L.x_hi = self.path_bounds(L.phase, self.model.states, L.tr.num_nodes)
+            L.u_lo, L.u_hi = self.path_bounds(L.phase, self.model.controls, L.tr.num_controls)
+            self._boundary_bounds(L)
+
     # --- solver ---------------------------------------------------------------------------------
-    def _solver(self, nlp):
+    def warm_solver(self):
+        """The same NLP with IPOPT set to start from given primal and dual values (built once)."""
+        if self._warm_solver is None:
+            self._warm_solver = self._solver(self._nlp, WARM_START_OPTIONS)
+        return self._warm_solver
+
+    def _solver(self, nlp, extra: dict | None = None):
         o = self.options
         ipopt = {
             "print_level": 0,
@@ -164,6 +191,7 @@ class ManeuverNLP:
             "mu_strategy": "adaptive",
             "max_wall_time": MANEUVER_WALL_TIME_S,  # documented limit; ipopt= may override it
         }
+        ipopt.update(extra or {})
         ipopt.update(o["ipopt"])
         opts = {"ipopt": ipopt, "print_time": False, "expand": self._expand(), "error_on_fail": False}
         if self.monitor is not None:
@@ -215,18 +243,32 @@ class ManeuverNLP:
             parts += [(X / L.sx[:, None]).ravel("F"), (U / L.su[:, None]).ravel("F"), [T / L.sT]]
         return np.concatenate(parts)
 
-    def solve(self, previous=None, *, on_failure: str = "raise", callback=None) -> ManeuverSolution:
-        x0 = self.initial_guess(previous)
+    def solve(
+        self, previous=None, *, on_failure: str = "raise", callback=None, warm: dict | None = None
+    ) -> ManeuverSolution:
+        """Solve from ``previous`` (a solution, as a primal guess) or the phases' guesses; with
+        ``warm`` (``{"w", "lam_x", "lam_g"}`` of an earlier solve of this NLP) from those primal and
+        dual values, with IPOPT's warm-start options."""
         lbx, ubx, lbg, ubg = self._bounds()
+        if warm is not None:
+            solver = self.warm_solver()
+            start_values = {
+                "x0": np.clip(warm["w"], lbx, ubx),
+                "lam_x0": warm["lam_x"],
+                "lam_g0": warm["lam_g"],
+            }
+        else:
+            solver = self.solver
+            start_values = {"x0": self.initial_guess(previous)}
         if self.monitor is not None:
             self.monitor.begin()
         start = time.perf_counter()
-        res = self.solver(x0=x0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=self.p_value)
+        res = solver(**start_values, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=self.p_value)
         wall = time.perf_counter() - start
         interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
         if self.monitor is not None:
             self.monitor.raise_stored()  # what stopped IPOPT from inside the iteration callback
-        stats = self.solver.stats()
+        stats = solver.stats()
         status = str(stats.get("return_status", "unknown"))
         if status == "Invalid_Option":
             raise InputError("IPOPT rejected an option; check the names and values given in ipopt=")
@@ -235,6 +277,9 @@ class ManeuverNLP:
         w = np.asarray(res["x"]).reshape(-1)
         g = np.asarray(res["g"]).reshape(-1)
         solution = self._solution(w, g, status, success, int(stats.get("iter_count", 0)), wall)
+        solution._nlp = self  # what a warm start of the same problem reuses
+        solution._warm = {"w": w, "lam_x": np.asarray(res["lam_x"]).reshape(-1),
+                          "lam_g": np.asarray(res["lam_g"]).reshape(-1)}  # fmt: skip
         if callback is not None:
             callback(
                 {

@@ -50,6 +50,7 @@ from ocp.maneuvers.accuracy import RESIMULATION_TOLERANCE, check_tolerance
 from ocp.maneuvers.mesh import Mesh, RefinementSettings
 from ocp.maneuvers.phase import Expression, Phase, _number, as_range
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT
+from ocp.maneuvers.replan import reusable_nlp
 from ocp.maneuvers.verdict import judge
 
 if TYPE_CHECKING:
@@ -311,6 +312,7 @@ class Maneuver:
         self,
         *,
         guess=None,
+        warm_start=None,
         refine: bool = False,
         tolerance: float = 1e-6,
         max_refinements: int = 5,
@@ -338,6 +340,11 @@ class Maneuver:
         ----------
         guess : ManeuverSolution, optional
             a previous solution to start from (otherwise each phase's :meth:`Phase.guess`)
+        warm_start : ManeuverSolution, optional
+            a solution of this maneuver: its NLP is reused (no rebuild) and IPOPT starts from its
+            primal and dual values, for fast re-planning after a change of the initial state
+            (:meth:`ManeuverSolution.replan`); without ``refine``. A solution of another problem
+            is used as ``guess``
         refine : bool
             refine the meshes until the error estimate is below ``tolerance``
         tolerance : float, default 1e-6
@@ -408,6 +415,15 @@ class Maneuver:
             nlp = ManeuverNLP(self, meshes, options, notify.progress, index)
             return nlp.solve(previous, on_failure="return", callback=notify)
 
+        nlp = reusable_nlp(self, warm_start, refine)
+        if nlp is not None:
+            with notify.solving():
+                notify.mesh_start(meshes)
+                nlp.refresh_bounds()
+                solution = nlp.solve(on_failure="return", callback=notify, warm=warm_start._warm)
+                notify.verifying(resimulate)
+                return notify.done(judge(solution, accuracy, resimulate, on_failure))
+        guess = guess if warm_start is None else warm_start
         with notify.solving():
             solution = refine_loop(solve_once, meshes, kinds, settings, guess, notify, deadline)
             notify.verifying(resimulate)

@@ -329,6 +329,13 @@ class ManeuverSolution:
             }
         return out
 
+    def replan(self, initial=None, shift: float = 0.0, **options) -> ManeuverSolution:
+        """Re-solve this maneuver from a new initial state, warm-started from this solution
+        (:func:`ocp.maneuvers.replan.replan`)."""
+        from ocp.maneuvers.replan import replan
+
+        return replan(self, initial, shift, **options)
+
     def rate_check(self) -> list[dict]:
         """Every rate limit checked on a dense grid of the control polynomials
         (:func:`ocp.maneuvers.smoothness.rate_check`)."""
