@@ -249,7 +249,7 @@ def test_load_by_name_path_and_model_name():
     by_name = ocp.load_model("jsbsim:c172x")
     by_path = ocp.load_model("jsbsim", aircraft=str(by_option.data.files.xml))
     assert by_option.control_names == by_name.control_names == by_path.control_names
-    assert by_option.control_names == ["thrust", "elevator", "aileron", "rudder", "flaps"]
+    assert by_option.control_names == ["throttle", "elevator", "aileron", "rudder", "flaps"]
     assert by_name.parameters["mass"].default == pytest.approx(by_path.parameters["mass"].default)
     with pytest.raises(ModelError, match="unknown JSBSim aircraft 'no_such_plane'"):
         ocp.load_model("jsbsim:no_such_plane")
@@ -260,14 +260,14 @@ def test_cli_lists_the_model():
     result = subprocess.run([sys.executable, "-m", "ocp", "models", "jsbsim:c172x"],
                             capture_output=True, text=True, timeout=300)  # fmt: skip
     assert result.returncode == 0, result.stderr
-    assert "elevator" in result.stdout and "thrust" in result.stdout
+    assert "elevator" in result.stdout and "throttle" in result.stdout
 
 
 @needs_jsbsim
 def test_trim_c172x_against_jsbsim_trim():
     """checks.md: JSBSim trims the c172x at 100 kt, 5000 ft with alpha 1.195 deg and pitch trim 0.198.
-    Here the thrust is a force along the propeller axis (no propeller torque or p-factor), so a small
-    difference remains."""
+    The default trim (wings level, sideslip free, flat non-rotating Earth) is close; the exact
+    comparison is in tests/test_jsbsim_propulsion.py."""
     point = ocp.trim("jsbsim:c172x", speed=100 * 1852 / 3600, altitude=5000 * 0.3048)
     assert point.success
     alpha = math.degrees(point.state["alpha"])

@@ -1,5 +1,5 @@
 """One JSBSim aircraft read from its files: metrics, mass balance, systems, flight controls,
-aerodynamics and thruster locations; :meth:`JSBSimData.forces` builds the aerodynamic force and
+aerodynamics, thruster locations and engines; :meth:`JSBSimData.forces` builds the aerodynamic force and
 moment for a flight state, in JSBSim units, from symbols or numbers."""
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from ocp.jsbsim.fcs import register_system
 from ocp.jsbsim.files import AircraftFiles, Node, load_section, locate_aircraft, parse
 from ocp.jsbsim.mass import MassBalance, Metrics, read_mass_balance, read_metrics, structural_to_body
 from ocp.jsbsim.properties import AirData, Resolver, state_properties
+from ocp.jsbsim.propulsion import Propulsion
 from ocp.jsbsim.units import triplet, value
 
 #: ocp control name -> (JSBSim property, lower, upper, default, description)
@@ -76,7 +77,8 @@ def _thruster(engine: Node) -> Thruster:
 class JSBSimData:
     """Everything read from one aircraft's files (JSBSim units)."""
 
-    def __init__(self, aircraft: str | os.PathLike, jsbsim_root=None, fcs_dynamics: str = "steady"):
+    def __init__(self, aircraft: str | os.PathLike, jsbsim_root=None, fcs_dynamics: str = "steady",
+                 propulsion: str = "engines", engine_controls: str = "ganged"):  # fmt: skip
         self.files: AircraftFiles = locate_aircraft(aircraft, jsbsim_root)
         self.fcs_dynamics = fcs_dynamics
         doc = parse(self.files.xml)
@@ -93,6 +95,10 @@ class JSBSimData:
         self.propulsion = self._optional("propulsion")
         self.mass: MassBalance = read_mass_balance(self._one("mass_balance"), self.propulsion)
         self.thrusters = [_thruster(e) for e in self.propulsion.findall("engine")] if self.propulsion else []
+        # the engines themselves (propulsion="engines"), or a thrust control (propulsion="thrust")
+        self.engines = None
+        if propulsion == "engines" and self.thrusters:
+            self.engines = Propulsion(self.propulsion, self.files, engine_controls)
         self.aero_node = self._one("aerodynamics")
         # in flight no contact touches the ground (ground reactions are out of scope)
         contacts = self._optional("ground_reactions")
@@ -127,6 +133,8 @@ class JSBSimData:
         resolver = Resolver(base, {**FCS_DEFAULTS, **self.airborne})
         for system in self.systems:
             register_system(system, resolver, self.fcs_dynamics)
+        if self.engines is not None:
+            self.engines.register(resolver)
         if "gear/gear-pos-norm" not in resolver.definitions and "gear/gear-pos-norm" not in base:
             # a gear without a retraction system sits where it is commanded
             resolver.define("gear/gear-pos-norm", lambda r: r.get("gear/gear-cmd-norm", self.document),

@@ -5,14 +5,18 @@ name in the JSBSim root folder (``jsbsim_root=``, ``$JSBSIM_ROOT``, or the insta
 package's folder) or the path of an aircraft XML file. The file is read with the Python standard
 library; JSBSim itself is not used.
 
-States: ocp's wind layout (or quaternion), SI. Controls: the JSBSim pilot commands that the
-aerodynamics depend on, normalized as ``fcs/*-cmd-norm`` (``elevator``, ``aileron``, ``rudder`` -1..1;
-``flaps``, ``speedbrake``, ``spoiler``, ``gear`` 0..1), plus ``thrust`` (N): the engines are not
-translated yet; the thrust, shared equally by the engines, acts along each thruster's axis at its
-location. Parameters: mass, inertia and c.g. position of the aircraft as loaded (point masses and
-full tanks as the file gives them). Atmosphere: ocp's ISA 1976 with the altitude taken as geometric
-(as JSBSim's). Out of scope: ground reactions (the aircraft is airborne, weight-on-wheels 0), the
-Earth's rotation and oblate gravity (flat Earth, g0), propulsion models, fuel burn.
+States: ocp's wind layout (or quaternion), SI, then one state per engine: the propeller speed
+``rpm`` (RPM) of a piston engine, the spool speed ``n2`` (%) of a turbine (``rpm_1``, ``n2_2``, ...
+with several engines). Controls: the JSBSim pilot commands that the aerodynamics depend on,
+normalized as ``fcs/*-cmd-norm`` (``elevator``, ``aileron``, ``rudder`` -1..1; ``flaps``,
+``speedbrake``, ``spoiler``, ``gear`` 0..1), and the engine commands ``throttle`` (0..1) and, for a
+piston engine whose mixture no system sets, ``mixture`` (0..1), ganged or per engine
+(``engine_controls="separate"``: ``throttle_1``, ...). With ``propulsion="thrust"`` the engines are
+replaced by one control ``thrust`` (N), shared equally along each thruster's axis. Parameters:
+mass, inertia and c.g. position of the aircraft as loaded (point masses and full tanks as the file
+gives them). Atmosphere: ocp's ISA 1976 with the altitude taken as geometric (as JSBSim's). Out of
+scope: ground reactions (the aircraft is airborne, weight-on-wheels 0), the Earth's rotation and
+oblate gravity (flat Earth, g0), fuel burn.
 """
 
 from __future__ import annotations
@@ -26,12 +30,14 @@ from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
 from ocp.jsbsim.properties import AirData
+from ocp.jsbsim.propulsion import ENGINE_CONTROLS, EngineInputs, total_pressure
 from ocp.jsbsim.units import FT, IN, LBF, LBM, PSF, SLUG_FT2, SLUG_FT3
 from ocp.physics.aircraft import FlightState, MassProperties, RigidBodyAircraft
 from ocp.physics.atmosphere import AirState, isa
 from ocp.physics.rigid_body import inertia_tensor
 
 FCS_DYNAMICS = ("steady", "error")
+PROPULSION = ("engines", "thrust")
 
 
 def air_data(fs: FlightState) -> AirData:
@@ -53,16 +59,22 @@ class JSBSimAircraft(RigidBodyAircraft):
     name_option = "aircraft"
     description = (
         "JSBSim aircraft file translated to CasADi (aerodynamics, flight controls at steady state, "
-        "mass; thrust as a control; no ground reactions, flat non-rotating Earth)"
+        "mass, piston/propeller and turbine engines; no ground reactions, flat non-rotating Earth)"
     )
     source = "JSBSim aircraft XML (JSBSim-Team/jsbsim data), read by ocp.jsbsim"
 
     def __init__(self, layout: str = "wind", aircraft: str | os.PathLike = "c172x",
                  jsbsim_root: str | os.PathLike | None = None, fcs_dynamics: str = "steady",
+                 propulsion: str = "engines", engine_controls: str = "ganged",
                  **parameter_overrides: float):  # fmt: skip
-        if fcs_dynamics not in FCS_DYNAMICS:
-            raise InputError(f"fcs_dynamics must be one of {', '.join(FCS_DYNAMICS)}, not '{fcs_dynamics}'")
-        self.data = JSBSimData(aircraft, jsbsim_root, fcs_dynamics)
+        for option, given, allowed in (("fcs_dynamics", fcs_dynamics, FCS_DYNAMICS),
+                                       ("propulsion", propulsion, PROPULSION),
+                                       ("engine_controls", engine_controls, ENGINE_CONTROLS)):  # fmt: skip
+            if given not in allowed:
+                raise InputError(f"{option} must be one of {', '.join(allowed)}, not '{given}'")
+        self.data = JSBSimData(aircraft, jsbsim_root, fcs_dynamics, propulsion, engine_controls)
+        self.engines = self.data.engines
+        self._cache = None
         self.aircraft = str(aircraft)
         self.source = f"JSBSim aircraft '{self.data.title}' ({self.data.files.xml})"
         self.commands = self._used_commands()
@@ -70,13 +82,16 @@ class JSBSimAircraft(RigidBodyAircraft):
 
     @property
     def default_trim_controls(self) -> tuple[str, ...]:
-        """thrust, elevator, aileron, rudder (those the aircraft has); flaps etc. stay as set."""
+        """The throttle(s) (or thrust), elevator, aileron, rudder (those the aircraft has); flaps,
+        mixture etc. stay as set."""
         names = self._control_names()
-        return tuple(c for c in ("thrust", "elevator", "aileron", "rudder") if c in names)
+        throttles = [n for n in names if n == "thrust" or n.startswith("throttle")]
+        return tuple(throttles + [c for c in ("elevator", "aileron", "rudder") if c in names])
 
     @property
     def climb_control(self) -> str | None:
-        return "thrust" if self.data.thrusters else None
+        names = self._control_names()
+        return next((n for n in names if n == "thrust" or n.startswith("throttle")), None)
 
     # --- declaration ---------------------------------------------------------------------------
     def _used_commands(self) -> list[str]:
@@ -89,15 +104,39 @@ class JSBSimAircraft(RigidBodyAircraft):
             air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg
         )
         both = ca.vertcat(force, moment)
-        return [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
+        used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
+        resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg)
+        engines = self.engines.engines if self.engines is not None else []
+        self.computed_mixture = {e.index for e in engines if self.engines.mixture_is_computed(resolver, e)}
+        return used
+
+    def _engine_controls(self) -> list[Variable]:
+        """The throttle and mixture commands (JSBSim fcs/throttle-cmd-norm[i], mixture-cmd-norm[i])."""
+        if self.engines is None:
+            return []
+        out = {}
+        for e in self.engines.engines:
+            name = self.engines.control_name("throttle", e)
+            which = "every engine" if self.engines.engine_controls == "ganged" else f"engine {e.index}"
+            out.setdefault(name, Variable(name, "-", f"throttle command of {which}, 0..1 (fcs/throttle-cmd-norm)",
+                                          lower=0.0, upper=1.0, nominal=0.5, default=0.7))  # fmt: skip
+        for e in self.engines.engines:
+            if e.engine.kind == "piston" and e.index not in self.computed_mixture:
+                name = self.engines.control_name("mixture", e)
+                out.setdefault(name, Variable(name, "-", "mixture command, 0..1 (fcs/mixture-cmd-norm; 1 as "
+                                              "JSBSim sets it for a running engine)", lower=0.0, upper=1.0,
+                                              nominal=0.5, default=1.0))  # fmt: skip
+        return list(out.values())
 
     def _control_names(self) -> list[str]:
-        return [*(["thrust"] if self.data.thrusters else []), *self.commands]
+        thrust = ["thrust"] if self.data.thrusters and self.engines is None else []
+        return [*thrust, *(v.name for v in self._engine_controls()), *self.commands]
 
     def control_variables(self) -> list[Variable]:
         out = []
         weight_n = self.data.mass.weight * LBM * 9.80665
-        if self.data.thrusters:
+        out.extend(self._engine_controls())
+        if self.data.thrusters and self.engines is None:
             out.append(Variable("thrust", "N", f"total thrust of the {len(self.data.thrusters)} engine(s), "
                                 "shared equally, along each thruster axis", lower=0.0, upper=weight_n,
                                 nominal=0.1 * weight_n, default=0.05 * weight_n))  # fmt: skip
@@ -143,17 +182,53 @@ class JSBSimAircraft(RigidBodyAircraft):
         J = inertia_tensor(p["Ixx"], p["Iyy"], p["Izz"], Ixy=p["Ixy"], Ixz=p["Ixz"], Iyz=p["Iyz"])
         return MassProperties(p["mass"], J)
 
+    def _commands(self, controls: dict) -> dict:
+        commands = {COMMANDS[k][0]: controls[k] for k in self.commands}
+        if self.engines is not None:
+            commands.update(self.engines.commands(controls, self.computed_mixture))
+        return commands
+
     def jsbsim_forces(self, fs: FlightState, overrides: dict | None = None):
         """Aerodynamic force (lbf) and moment about the c.g. (lbf ft), body axes, and the property
         resolver: the translation in JSBSim units, for checks against JSBSim."""
-        commands = {COMMANDS[k][0]: fs.controls[k] for k in self.commands}
+        commands = self._commands(fs.controls)
         return self.data.forces(air_data(fs), commands, self.cg_structural_in(fs.parameters), overrides)
 
+    def engine_inputs(self, fs: FlightState) -> EngineInputs:
+        """The engines' inputs from a flight state (JSBSim units; the inertial rates are the body
+        rates, the Earth being flat and at rest)."""
+        air = air_data(fs)
+        pqr = ca.vertcat(fs.p, fs.q, fs.r)
+        return EngineInputs(
+            uvw=ca.vertcat(fs.u, fs.v, fs.w) / FT, pqr=pqr, pqr_inertial=pqr, rho=air.rho,
+            pressure=air.pressure, total_pressure=total_pressure(air.pressure, fs.mach),
+            temperature=air.temperature, sound_speed=air.sound_speed, cg_in=self.cg_structural_in(fs.parameters),
+        )  # fmt: skip
+
+    def jsbsim_propulsion(self, fs: FlightState, resolver=None) -> dict:
+        """The engines' force (lbf), moment (lbf ft), state derivatives and records (JSBSim units)."""
+        if resolver is None:
+            resolver = self.jsbsim_forces(fs)[2]
+        return self.engines.evaluate(resolver, self.engine_inputs(fs), fs.extra_states)
+
+    def _evaluate(self, fs: FlightState):
+        """Aerodynamic and propulsive terms of one flight state, built once for the force, moment,
+        state derivative and output hooks that the assembly calls in turn."""
+        if self._cache is not None and self._cache[0] is fs:
+            return self._cache[1]
+        force_lbf, moment_lbfft, resolver = self.jsbsim_forces(fs)
+        prop = self.jsbsim_propulsion(fs, resolver) if self.engines is not None else None
+        self._cache = (fs, (force_lbf, moment_lbfft, prop))
+        return self._cache[1]
+
     def forces_and_moments(self, fs: FlightState):
-        force_lbf, moment_lbfft, _ = self.jsbsim_forces(fs)
+        force_lbf, moment_lbfft, prop = self._evaluate(fs)
+        if prop is not None:
+            force_lbf = force_lbf + prop["force"]
+            moment_lbfft = moment_lbfft + prop["moment"]
         force = force_lbf * LBF
         moment = moment_lbfft * (LBF * FT)
-        if self.data.thrusters:
+        if self.data.thrusters and self.engines is None:
             cg_in = self.cg_structural_in(fs.parameters)
             share = fs.controls["thrust"] / len(self.data.thrusters)
             for thruster in self.data.thrusters:
@@ -164,8 +239,52 @@ class JSBSimAircraft(RigidBodyAircraft):
                 moment = moment + ca.cross(arm, f)
         return force, moment
 
+    # --- engine states ------------------------------------------------------------------------
+    def extra_state_variables(self) -> list[Variable]:
+        if self.engines is None:
+            return []
+        out = []
+        for e in self.engines.engines:
+            lo, hi, nominal, default, unit, text = self.engines.state_bounds(e)
+            out.append(Variable(self.engines.state_name(e), unit, text, lower=lo, upper=hi, nominal=nominal,
+                                default=default))  # fmt: skip
+        return out
+
+    def extra_state_derivatives(self, fs: FlightState) -> dict:
+        if self.engines is None:
+            return {}
+        return self._evaluate(fs)[2]["derivatives"]
+
+    def extra_output_variables(self) -> list[Variable]:
+        if self.engines is None:
+            return []
+        weight_n = self.data.mass.weight * LBM * 9.80665
+        return [Variable("thrust" + self.engines._suffix(e), "N", f"thrust of engine {e.index} along its axis "
+                         f"(JSBSim propulsion/engine[{e.index}]/thrust-lbs)", nominal=0.1 * weight_n)
+                for e in self.engines.engines]  # fmt: skip
+
+    def extra_outputs(self, fs: FlightState) -> dict:
+        if self.engines is None:
+            return {}
+        records = self._evaluate(fs)[2]["engines"]
+        return {"thrust" + self.engines._suffix(e): r["thrust"] * LBF for e, r in zip(self.engines.engines, records,
+                                                                                       strict=True)}  # fmt: skip
+
+    def steady_model_states(self, state, controls) -> dict:
+        """The engine states at equilibrium for the controls (trim's guess), parameters at their
+        defaults."""
+        if self.engines is None:
+            return {}
+        x = ca.vertcat(*[state[n] for n in self.state_names])
+        u = ca.vertcat(*[controls[n] for n in self.control_names])
+        p = ca.DM(self.parameters.to_array({}))
+        fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
+        resolver = self.jsbsim_forces(fs)[2]
+        return self.engines.steady_states(resolver, self.engine_inputs(fs))
+
     def summary(self) -> dict:
         out = super().summary()
         out["aircraft"] = self.aircraft
         out["fcs_dynamics"] = self.data.fcs_dynamics
+        out["propulsion"] = "thrust" if self.engines is None else "engines"
         return out

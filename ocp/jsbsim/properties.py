@@ -209,6 +209,9 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
         "attitude/psi-deg": s.psi * RADTODEG,
         "atmosphere/rho-slugs_ft3": s.rho, "atmosphere/a-fps": s.sound_speed,
         "atmosphere/P-psf": s.pressure, "atmosphere/T-R": s.temperature,
+        # the standard atmosphere: density and pressure altitude are the (geometric) altitude
+        "atmosphere/density-altitude": s.h_sl, "atmosphere/pressure-altitude": s.h_sl,
+        "atmosphere/rho-sl-slugs_ft3": STD_SL_DENSITY, "atmosphere/sigma": s.rho / STD_SL_DENSITY,
     }  # fmt: skip
     out.update(metrics["properties"])
     return out

@@ -1,0 +1,186 @@
+"""JSBSim thrusters: the propeller (FGPropeller) and the direct thruster (FGThruster), in JSBSim
+units (lbf, ft, slug, s, RPM).
+
+A propeller's speed is a state: ``d(RPM)/dt = 60 (P_engine - P_required) / (2 pi omega Ixx)``, the
+torque balance FGPropeller integrates. Thrust ``C_T rho n^2 D^4`` and power ``C_P rho n^3 D^5``
+(n in rev/s) come from the file's C_THRUST and C_POWER tables of the advance ratio
+``J = V / (n D)`` (and of the blade pitch for a variable-pitch propeller), scaled by
+``ct_factor``/``cp_factor`` and the CT_MACH/CP_MACH tables of the helical tip Mach number. ``V`` is
+the air speed along the thruster axis at the propeller (body velocity plus ``omega x r``). The
+moment is the reaction torque ``-sense P_engine / omega`` about the thruster axis, the gyroscopic
+term ``pqr x (Ixx omega sense)`` as JSBSim writes it, and the p-factor: the thrust acts off the
+axis by ``p_factor * angle`` inches, ``angle`` being the local flow angle against the propeller
+axis including the momentum-theory induced velocity.
+"""
+
+from __future__ import annotations
+
+import math
+
+import casadi as ca
+
+from ocp.jsbsim.files import Node
+from ocp.jsbsim.tables import _read_2d, interpolate
+from ocp.jsbsim.units import value
+
+#: a small floor (ft/s) under the local cross-flow speed, so that the p-factor's flow angle over
+#: that speed stays differentiable when the cross-flow vanishes (its effect is below 1e-9 ft)
+CROSSFLOW_FLOOR = 1e-6
+
+
+def transform(thruster: Node) -> ca.DM:
+    """The thruster-to-body rotation of an ``<orient>`` (roll, pitch, yaw), FGForce's mT."""
+    orient = thruster.find("orient")
+    angles = {"roll": 0.0, "pitch": 0.0, "yaw": 0.0}
+    if orient is not None:
+        unit = orient.attrib.get("unit", "RAD")
+        for axis in angles:
+            el = orient.find(axis)
+            if el is not None:
+                angles[axis] = value(Node(el.tag, {"unit": unit}, el.file, el.line, text=el.text), "RAD")
+    cr, sr = math.cos(angles["roll"]), math.sin(angles["roll"])
+    cp, sp = math.cos(angles["pitch"]), math.sin(angles["pitch"])
+    cy, sy = math.cos(angles["yaw"]), math.sin(angles["yaw"])
+    return ca.DM([
+        [cp * cy, sr * sp * cy - cr * sy, cr * sp * cy + sr * sy],
+        [cp * sy, sr * sp * sy + cr * cy, cr * sp * sy - sr * cy],
+        [-sp, sr * cp, cr * cp],
+    ])  # fmt: skip
+
+
+def body_arm_ft(location_in, cg_in):
+    """A structural-frame point (in) from the c.g. (in, symbols allowed), body axes, ft."""
+    return ca.vertcat(cg_in[0] - location_in[0], location_in[1] - cg_in[1], cg_in[2] - location_in[2]) / 12.0
+
+
+class _PropTable:
+    """A propeller's internal table: 1-D of J, or 2-D of J (rows) and blade pitch (columns, deg)."""
+
+    def __init__(self, node: Node):
+        data = node.require("tableData")
+        lines = data.lines()
+        one_d = len(lines[0].split()) == 2 and all(len(line.split()) == 2 for line in lines)
+        self.node = node
+        self.keys, self.columns, self.values = _read_2d(data, one_d)
+
+    @property
+    def two_dimensional(self) -> bool:
+        return self.columns is not None and len(self.columns) > 1
+
+    def __call__(self, key, pitch=None):
+        if not self.two_dimensional:
+            return interpolate(key, self.keys, [v[0] for v in self.values])
+        cols = [interpolate(key, self.keys, [v[j] for v in self.values]) for j in range(len(self.columns))]
+        return interpolate(pitch, self.columns, cols)
+
+
+class Propeller:
+    """One ``<propeller>`` (its file merged with the aircraft's ``<thruster>`` element)."""
+
+    kind = "propeller"
+
+    def __init__(self, node: Node, location_in, index: int):
+        self.node = node
+        self.location_in = location_in
+        self.index = index
+        self.mT = transform(node)
+
+        def num(tag, default, unit=None):
+            el = node.find(tag)
+            if el is None:
+                return default
+            return value(el, unit) if unit else el.number()
+
+        self.ixx = max(num("ixx", 0.0, "SLUG*FT2"), 1e-6)  # slug ft^2
+        self.diameter = max(num("diameter", 0.0, "FT"), 0.001)  # ft
+        self.gear_ratio = max(num("gearratio", 1.0), 0.001)
+        self.min_pitch = num("minpitch", 0.0)  # deg
+        self.max_pitch = num("maxpitch", 0.0)
+        self.ct_factor = num("ct_factor", 1.0)
+        self.cp_factor = num("cp_factor", 1.0)
+        sense = num("sense", 1.0)
+        self.sense = 1.0 if sense >= 0.0 else -1.0
+        self.p_factor = num("p_factor", 0.0)
+        if self.p_factor < 0:
+            raise node.require("p_factor").error("the p-factor must not be negative")
+        version = float(node.attrib.get("version", "1") or 1)
+        self.sense_multiplier = -1.0 if version > 1.0 else 1.0
+        tables = {}
+        for table in node.findall("table"):
+            name = table.attrib.get("name", "")
+            if name not in ("C_THRUST", "C_POWER", "CT_MACH", "CP_MACH"):
+                raise table.error(f"unknown propeller table '{name}' (C_THRUST, C_POWER, CT_MACH, CP_MACH)")
+            tables[name] = _PropTable(table)
+        for name in ("C_THRUST", "C_POWER"):
+            if name not in tables:
+                raise node.error(f"a propeller needs a {name} table")
+        self.tables = tables
+        if self.max_pitch != self.min_pitch:
+            # FGPropeller: <maxrpm> makes it a constant-speed propeller whose pitch a governor
+            # integrates; <constspeed>0 makes it manual pitch (blade angle set from outside)
+            raise node.error(
+                "variable-pitch propellers (minpitch != maxpitch) are not translated yet: the blade "
+                "pitch is a governor state in JSBSim; use propulsion='thrust'"
+            )
+        self.pitch = self.min_pitch
+
+    # --- equations ------------------------------------------------------------------------------
+    def evaluate(self, rpm, engine_power, env) -> dict:
+        """Thrust (lbf), body force (lbf) and moment about the c.g. (lbf ft), power required
+        (ft lbf/s) and d(RPM)/dt at propeller speed ``rpm`` (RPM) with the engine delivering
+        ``engine_power`` (ft lbf/s); ``env`` is the :class:`~ocp.jsbsim.propulsion.EngineInputs`."""
+        d = self.diameter
+        arm = body_arm_ft(self.location_in, env.cg_in)
+        local = ca.mtimes(self.mT.T, env.uvw + ca.cross(env.pqr, arm))
+        vel = local[0]
+        rps = rpm / 60.0
+        area = 0.25 * d * d * math.pi
+        tip_speed = rps * d * math.pi
+        tip_mach = ca.sqrt(tip_speed**2 + vel**2) / env.sound_speed
+        J = ca.if_else(rps > 0.01, vel / (d * rps), vel / d)
+        ct = self.tables["C_THRUST"](J) * self.ct_factor
+        if "CT_MACH" in self.tables:
+            ct = ct * self.tables["CT_MACH"](tip_mach)
+        cp = self.tables["C_POWER"](J) * self.cp_factor
+        if "CP_MACH" in self.tables:
+            cp = cp * self.tables["CP_MACH"](tip_mach)
+        rps_floor = ca.fmax(rps, 0.01)
+        power_required = cp * rps_floor**3 * d**5 * env.rho
+        thrust = ct * rps**2 * d**4 * env.rho
+        acting_y, acting_z = self.location_in[1], self.location_in[2]
+        if self.p_factor > 0.0001:
+            vel2 = vel * ca.fabs(vel) + 2.0 * thrust / (env.rho * area)
+            induced = 0.5 * (-vel + ca.sign(vel2) * ca.sqrt(ca.fabs(vel2)))
+            cross = ca.sqrt(local[1] ** 2 + local[2] ** 2 + CROSSFLOW_FLOOR**2)
+            factor = self.sense * self.p_factor * ca.atan2(cross, vel + induced) / cross
+            acting_y = acting_y + factor * local[2]
+            acting_z = acting_z + factor * local[1]
+        omega = rps * 2.0 * math.pi
+        force = ca.mtimes(self.mT, ca.vertcat(thrust, 0, 0))
+        torque = ca.mtimes(self.mT, ca.vertcat(-self.sense * engine_power / ca.fmax(0.01, omega), 0, 0))
+        momentum = ca.mtimes(self.mT, ca.vertcat(self.ixx * omega * self.sense * self.sense_multiplier, 0, 0))
+        acting = (self.location_in[0], acting_y, acting_z)
+        moment = (
+            ca.cross(env.pqr_inertial, momentum) + torque + ca.cross(body_arm_ft(acting, env.cg_in), force)
+        )
+        excess_torque = (engine_power - power_required) / ca.if_else(omega > 0.01, omega, 1.0)
+        rpm_dot = 60.0 * excess_torque / self.ixx / (2.0 * math.pi)
+        return {"thrust": thrust, "force": force, "moment": moment, "power_required": power_required,
+                "rpm_dot": rpm_dot, "advance_ratio": J}  # fmt: skip
+
+
+class DirectThruster:
+    """FGThruster itself (``<direct>``): the engine's thrust along the thruster axis at its location."""
+
+    kind = "direct"
+
+    def __init__(self, node: Node, location_in, index: int):
+        self.node = node
+        self.location_in = location_in
+        self.index = index
+        self.mT = transform(node)
+
+    def evaluate(self, thrust, env) -> dict:
+        force = ca.mtimes(self.mT, ca.vertcat(thrust, 0, 0))
+        moment = ca.cross(body_arm_ft(self.location_in, env.cg_in), force)
+        return {"thrust": thrust, "force": force, "moment": moment}

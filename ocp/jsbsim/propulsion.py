@@ -1,0 +1,196 @@
+"""JSBSim's propulsion (FGPropulsion): the engines and their thrusters of an aircraft file, with
+their states (propeller RPM, turbine N2), the pilot's engine commands and the force and moment they
+put on the aircraft, in JSBSim units.
+
+Each ``<engine>`` names an engine file (piston or turbine) and a ``<thruster>`` (propeller or
+direct). The throttle of engine i is JSBSim's ``fcs/throttle-cmd-norm[i]``, its position
+``fcs/throttle-pos-norm[i]`` the command unless a flight-control component writes it (the F-16's
+doubles it for the afterburner); the mixture likewise (``fcs/mixture-cmd-norm[i]``, which some
+aircraft compute in a system: then it is no control). The commands are ganged (one ``throttle``
+and one ``mixture`` for every engine) or, with ``engine_controls="separate"``, one per engine
+(``throttle_1``, ``throttle_2``, ... numbered from 1 for JSBSim's engine 0, 1, ...).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ocp.jsbsim.files import AircraftFiles, Node, load_section
+from ocp.jsbsim.piston import Piston
+from ocp.jsbsim.propeller import DirectThruster, Propeller
+from ocp.jsbsim.properties import Resolver, normalize
+from ocp.jsbsim.turbine import Turbine
+from ocp.jsbsim.units import triplet
+
+ENGINE_CONTROLS = ("ganged", "separate")
+_ENGINES = {"piston_engine": Piston, "turbine_engine": Turbine}
+_THRUSTERS = {"propeller": Propeller, "direct": DirectThruster}
+
+
+@dataclass
+class EngineInputs:
+    """What the engines read (JSBSim units): body air velocity (ft/s, 3x1), body rates relative to
+    the air and to inertial space (rad/s, 3x1), density (slug/ft^3), pressure and total pressure
+    (psf), temperature (R), speed of sound (ft/s), and the c.g. (structural frame, in)."""
+
+    uvw: object
+    pqr: object
+    pqr_inertial: object
+    rho: object
+    pressure: object
+    total_pressure: object
+    temperature: object
+    sound_speed: object
+    cg_in: list
+
+
+def total_pressure(pressure, mach):
+    """FGAuxiliary's pitot total pressure: isentropic below Mach 1, Rayleigh's pitot formula above."""
+    gamma = 1.4
+    a, b = (gamma - 1) / 2, gamma / (gamma - 1)
+    c, d = 2 * b, 1 / (gamma - 1)
+    coeff = (0.5 * (gamma + 1)) ** b * ((gamma + 1) / (gamma - 1)) ** d
+    subsonic = pressure * (1 + a * mach**2) ** b
+    supersonic = pressure * coeff * ca.fmax(mach, 1.0) ** c / ca.fmax(c * mach**2 - 1, 1e-9) ** d
+    return ca.if_else(mach < 1, subsonic, supersonic)
+
+
+class Engine:
+    """One engine with its thruster; ``number`` counts from 1 (names), ``index`` from 0 (JSBSim)."""
+
+    def __init__(self, node: Node, files: AircraftFiles, index: int):
+        self.index = index
+        doc = load_section(node, files, "engine")
+        if doc.tag not in _ENGINES:
+            raise doc.error(
+                f"the engine type <{doc.tag}> is not translated (piston_engine, turbine_engine); "
+                "use propulsion='thrust'"
+            )
+        self.engine = _ENGINES[doc.tag](doc, index)
+        local = node.find("thruster")
+        if local is None:
+            raise node.error("an <engine> without a <thruster>")
+        thruster = load_section(local, files, "engine")
+        if thruster.tag not in _THRUSTERS:
+            raise thruster.error(f"the thruster type <{thruster.tag}> is not translated (propeller, direct)")
+        location = triplet(local.require("location"), "IN")
+        self.thruster = _THRUSTERS[thruster.tag](thruster, location, index)
+        if (self.engine.kind == "piston") != (self.thruster.kind == "propeller"):
+            raise thruster.error(
+                f"a {self.engine.kind} engine with a {thruster.tag} thruster is not translated"
+            )
+        self.node = node
+
+
+class Propulsion:
+    """The engines of a ``<propulsion>`` section."""
+
+    def __init__(self, node: Node, files: AircraftFiles, engine_controls: str = "ganged"):
+        self.engines = [Engine(e, files, i) for i, e in enumerate(node.findall("engine"))]
+        self.engine_controls = engine_controls
+        self.node = node
+
+    def _suffix(self, engine: Engine) -> str:
+        return "" if len(self.engines) == 1 else f"_{engine.index + 1}"
+
+    def state_name(self, engine: Engine) -> str:
+        return ("rpm" if engine.engine.kind == "piston" else "n2") + self._suffix(engine)
+
+    def control_name(self, kind: str, engine: Engine) -> str:
+        return kind if self.engine_controls == "ganged" else f"{kind}_{engine.index + 1}"
+
+    def register(self, resolver: Resolver):
+        for e in self.engines:
+            if e.engine.kind == "turbine":
+                e.engine.register(resolver)
+
+    def mixture_is_computed(self, resolver: Resolver, engine: Engine) -> bool:
+        """Whether a flight-control or system component writes the engine's mixture command."""
+        name = normalize(f"fcs/mixture-cmd-norm[{engine.index}]")
+        return (
+            name in resolver.definitions
+            or normalize(f"fcs/mixture-pos-norm[{engine.index}]") in resolver.definitions
+        )
+
+    def commands(self, controls: dict, computed_mixture: set) -> dict:
+        """JSBSim command properties from the ocp engine controls (``{name: value}``)."""
+        out = {}
+        for e in self.engines:
+            out[f"fcs/throttle-cmd-norm[{e.index}]"] = controls[self.control_name("throttle", e)]
+            if e.engine.kind == "piston" and e.index not in computed_mixture:
+                out[f"fcs/mixture-cmd-norm[{e.index}]"] = controls[self.control_name("mixture", e)]
+        return out
+
+    @staticmethod
+    def _position(resolver: Resolver, what: str, engine: Engine, node: Node):
+        pos = normalize(f"fcs/{what}-pos-norm[{engine.index}]")
+        if pos in resolver.definitions:
+            return resolver.get(pos, node)
+        return resolver.get(f"fcs/{what}-cmd-norm[{engine.index}]", node)
+
+    def throttle_position(self, resolver: Resolver, engine: Engine):
+        return self._position(resolver, "throttle", engine, engine.node)
+
+    def evaluate(self, resolver: Resolver, env: EngineInputs, states: dict) -> dict:
+        """Force (lbf) and moment about the c.g. (lbf ft), body axes, the derivatives of the engine
+        states, and per-engine records (thrust lbf, power, ...)."""
+        force, moment = ca.DM.zeros(3), ca.DM.zeros(3)
+        derivatives, records = {}, []
+        for e in self.engines:
+            x = states[self.state_name(e)]
+            throttle = self.throttle_position(resolver, e)
+            if e.engine.kind == "piston":
+                mixture = self._position(resolver, "mixture", e, e.node)
+                engine_rpm = x * e.thruster.gear_ratio
+                power = e.engine.power(engine_rpm, throttle, mixture, env)
+                out = e.thruster.evaluate(x, power["power"], env)
+                derivatives[self.state_name(e)] = out["rpm_dot"]
+                record = {**power, **out, "engine_rpm": engine_rpm}
+            else:
+                turbine = e.engine.evaluate(x, throttle, resolver, env)
+                out = e.thruster.evaluate(turbine["thrust"], env)
+                derivatives[self.state_name(e)] = turbine["n2_dot"]
+                record = {**out, "n2": x}
+            force = force + out["force"]
+            moment = moment + out["moment"]
+            records.append(record)
+        return {"force": force, "moment": moment, "derivatives": derivatives, "engines": records}
+
+    def steady_states(self, resolver: Resolver, env: EngineInputs) -> dict:
+        """The engine states at their equilibrium (trim's guess): N2 at its target; the propeller
+        speed at the highest stable root of the torque balance on a grid of speeds (linear
+        interpolation between grid points)."""
+        out = {}
+        for e in self.engines:
+            name = self.state_name(e)
+            throttle = self.throttle_position(resolver, e)
+            if e.engine.kind == "turbine":
+                out[name] = e.engine.target_n2(throttle)
+                continue
+            mixture = self._position(resolver, "mixture", e, e.node)
+            top = 1.6 * e.engine.max_rpm / e.thruster.gear_ratio
+            grid = np.linspace(0.5 * e.engine.idle_rpm / e.thruster.gear_ratio, top, 40)
+            dots = []
+            for rpm in grid:
+                power = e.engine.power(rpm * e.thruster.gear_ratio, throttle, mixture, env)
+                dots.append(e.thruster.evaluate(float(rpm), power["power"], env)["rpm_dot"])
+            root = ca.SX(0.8 * e.engine.max_rpm / e.thruster.gear_ratio)
+            for k in range(len(grid) - 1):
+                a, b = dots[k], dots[k + 1]
+                crossing = grid[k] + (grid[k + 1] - grid[k]) * a / ca.if_else(a - b != 0, a - b, 1.0)
+                root = ca.if_else(ca.logic_and(a > 0, b <= 0), crossing, root)
+            out[name] = root
+        return out
+
+    def state_bounds(self, engine: Engine) -> tuple:
+        """(lower, upper, nominal, default, unit, description) of an engine's state."""
+        if engine.engine.kind == "piston":
+            top = 1.6 * engine.engine.max_rpm / engine.thruster.gear_ratio
+            return (0.0, top, engine.engine.max_rpm, 0.85 * engine.engine.max_rpm, "RPM",
+                    f"propeller speed of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/propeller-rpm)")  # fmt: skip
+        t = engine.engine
+        return (0.0, 1.2 * t.max_n2, t.max_n2, t.idle_n2 + 0.7 * (t.max_n2 - t.idle_n2), "%",
+                f"high-pressure spool speed N2 of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/n2)")  # fmt: skip
