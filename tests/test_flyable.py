@@ -149,6 +149,15 @@ def test_rate_limited_controls_are_linked_even_when_not_asked():
     assert math.isfinite(sol.objective)
 
 
+def test_replan_passes_on_every_solve_option():
+    import inspect
+
+    from ocp.maneuvers.replan import SOLVE_OPTIONS
+
+    names = [n for n in inspect.signature(Maneuver.solve).parameters if n not in ("self", "warm_start")]
+    assert list(SOLVE_OPTIONS) == names
+
+
 def test_replan_warm_starts_and_matches_a_cold_solve():
     """A perturbed initial state: the warm re-plan reuses the NLP, needs fewer iterations than a
     cold solve of the same problem and finds the same optimum."""

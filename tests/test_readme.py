@@ -34,9 +34,18 @@ def test_the_command_reference_is_the_parsers(readme):
 
 
 def test_the_model_table_is_the_registrys(readme):
-    assert _between(readme, reference.MODELS_START, reference.MODELS_END) == reference.models_table(), (
-        "README.md's model table differs from the models: run python -m ocp.cli.reference --write README.md"
-    )
+    """Every registered model has its row; each model that loads here has exactly the generated
+    one (a model needing an optional package that is missing is only checked to be listed)."""
+    table = _between(readme, reference.MODELS_START, reference.MODELS_END).splitlines()
+    assert table[2:4] == list(reference.MODELS_HEADER)
+    listed = {line.split("`")[1]: line for line in table[4:] if line.startswith("| `")}
+    rows = reference.model_rows()
+    assert set(listed) == set(rows), "README.md's model table lists other models than the registry"
+    for name, row in rows.items():
+        if row is not None:
+            assert listed[name] == row, (
+                f"README.md's row of {name} differs: run python -m ocp.cli.reference --write README.md"
+            )
 
 
 def test_every_flag_of_every_command_is_in_the_reference(readme):

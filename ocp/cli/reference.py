@@ -88,45 +88,68 @@ def reference() -> str:
 
 def models_table() -> str:
     """The markdown table of the built-in models: controls with unit and travel, own states,
-    options with their defaults."""
+    options with their defaults (every model must load here: write it where the extras are
+    installed)."""
+    rows = model_rows()
+    missing = [name for name, row in rows.items() if row is None]
+    if missing:
+        raise ValueError(f"cannot load model(s) {', '.join(missing)} here; install the extras first")
+    lines = [MODELS_START, "", *MODELS_HEADER, *rows.values(), "", MODELS_END]
+    return "\n".join(lines)
+
+
+MODELS_HEADER = (
+    "| model | controls (travel) | states beyond the layout's | options (default) |",
+    "|---|---|---|---|",
+)
+
+
+def model_rows() -> dict[str, str | None]:
+    """The table row of each registered model, None for one that cannot be loaded with its
+    defaults here (an optional package missing)."""
+    from ocp.core.errors import ModelError
+    from ocp.core.registry import available_models, load_model
+
+    rows: dict[str, str | None] = {}
+    for entry in available_models():
+        if entry.get("error"):
+            continue
+        try:
+            model = load_model(entry["name"])
+        except ModelError:
+            rows[entry["name"]] = None
+            continue
+        rows[entry["name"]] = _model_row(entry["name"], model)
+    return rows
+
+
+def _model_row(name: str, model) -> str:
     import math
 
     import numpy as np
 
     from ocp.core.display import to_display
-    from ocp.core.registry import available_models, load_model, model_options
+    from ocp.core.registry import model_options
     from ocp.physics.layouts import LAYOUTS
 
-    lines = [
-        MODELS_START,
-        "",
-        "| model | controls (travel) | states beyond the layout's | options (default) |",
-        "|---|---|---|---|",
+    controls = []
+    for v in model.controls.variables:
+        travel = ""
+        if math.isfinite(v.lower) and math.isfinite(v.upper):
+            (low, high), unit = to_display(np.array([v.lower, v.upper]), v.unit, v.name, "si")
+            travel = f"{low:.4g} .. {high:.4g}" + ("" if unit in ("-", "") else f" {unit}")
+        controls.append(f"`{v.name}` ({travel or v.unit})")
+    standard = {v.name for layout in LAYOUTS.values() for v in layout}
+    own = [f"`{n}`" for n in model.state_names if n not in standard]
+    options = [
+        f"`{k}={str(v).lower() if isinstance(v, bool) else v}`"
+        for k, v in model_options(type(model)).items()
+        if isinstance(v, str | bool)
     ]
-    for entry in available_models():
-        if entry.get("error"):
-            continue
-        model = load_model(entry["name"])
-        controls = []
-        for v in model.controls.variables:
-            travel = ""
-            if math.isfinite(v.lower) and math.isfinite(v.upper):
-                (low, high), unit = to_display(np.array([v.lower, v.upper]), v.unit, v.name, "si")
-                travel = f"{low:.4g} .. {high:.4g}" + ("" if unit in ("-", "") else f" {unit}")
-            controls.append(f"`{v.name}` ({travel or v.unit})")
-        standard = {v.name for layout in LAYOUTS.values() for v in layout}
-        own = [f"`{n}`" for n in model.state_names if n not in standard]
-        options = [
-            f"`{k}={str(v).lower() if isinstance(v, bool) else v}`"
-            for k, v in model_options(type(model)).items()
-            if isinstance(v, str | bool)
-        ]
-        lines.append(
-            f"| `{entry['name']}` | {_cell(', '.join(controls))} | {', '.join(own) or '-'} | "
-            f"{_cell(', '.join(options)) or '-'} |"
-        )
-    lines += ["", MODELS_END]
-    return "\n".join(lines)
+    return (
+        f"| `{name}` | {_cell(', '.join(controls))} | {', '.join(own) or '-'} | "
+        f"{_cell(', '.join(options)) or '-'} |"
+    )
 
 
 def replace_in(text: str, generated: str, start: str = START, end: str = END) -> str:

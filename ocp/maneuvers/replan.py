@@ -14,6 +14,13 @@ from collections.abc import Mapping
 
 from ocp.core.errors import InputError, UnknownNameError
 
+#: the keyword arguments of Maneuver.solve that a re-plan passes on (a test keeps them in step)
+SOLVE_OPTIONS = (
+    "guess", "refine", "tolerance", "max_refinements", "max_degree", "max_intervals", "on_failure",
+    "resimulate", "callback", "progress", "hessian", "max_iterations", "solver_tolerance", "expand",
+    "ipopt", "accuracy", "max_time",
+)  # fmt: skip
+
 
 def reusable_nlp(maneuver, warm_start, refine: bool):
     """The NLP of ``warm_start`` when it can be re-solved for ``maneuver`` as it is now (same
@@ -41,14 +48,9 @@ def replan(solution, initial: Mapping[str, float] | None = None, shift: float = 
     horizon; the rest of the initial conditions as before); ``initial``: states set to these values
     (SI), over the shifted ones. The maneuver's first phase keeps the new initial conditions.
     Other keyword arguments go to :meth:`Maneuver.solve`."""
-    import inspect
-
-    from ocp.maneuvers.problem import Maneuver
-
-    allowed = [n for n in inspect.signature(Maneuver.solve).parameters if n not in ("self", "warm_start")]
     for name in options:
-        if name not in allowed:
-            raise UnknownNameError("solve option", name, allowed)
+        if name not in SOLVE_OPTIONS:
+            raise UnknownNameError("solve option", name, list(SOLVE_OPTIONS))
     nlp = getattr(solution, "_nlp", None)
     if nlp is None:
         raise InputError("replan needs a solution returned by Maneuver.solve")
