@@ -6,7 +6,6 @@ controls) and ../shared/reference/jsbsim/checks.md (JSBSim's trim of the c172x).
 
 from __future__ import annotations
 
-import math
 import subprocess
 import sys
 
@@ -261,18 +260,6 @@ def test_cli_lists_the_model():
                             capture_output=True, text=True, timeout=300)  # fmt: skip
     assert result.returncode == 0, result.stderr
     assert "elevator" in result.stdout and "throttle" in result.stdout
-
-
-@needs_jsbsim
-def test_trim_c172x_against_jsbsim_trim():
-    """checks.md: JSBSim trims the c172x at 100 kt, 5000 ft with alpha 1.195 deg and pitch trim 0.198.
-    The default trim (wings level, sideslip free, flat non-rotating Earth) is close; the exact
-    comparison is in tests/test_jsbsim_propulsion.py."""
-    point = ocp.trim("jsbsim:c172x", speed=100 * 1852 / 3600, altitude=5000 * 0.3048)
-    assert point.success
-    alpha = math.degrees(point.state["alpha"])
-    assert alpha == pytest.approx(1.195, abs=0.05)
-    assert point.controls["elevator"] == pytest.approx(0.198, abs=0.01)
 
 
 def test_cli_jsbsim_root_flag(tmp_path):

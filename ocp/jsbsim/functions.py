@@ -133,7 +133,9 @@ def translate(node: Node, resolver: Resolver):
     if op == "pi":
         return math.pi
     if op in ("table", "t"):
-        return Table(node).expression(lambda text, n: resolver.value(text, n))
+        table = Table(node)
+        resolver.tables.append(table)
+        return table.expression(lambda text, n: resolver.value(text, n))
     if op == "product":
         return _fold(_product(_vals(_args(node, resolver, 1))))
     if op == "sum":

@@ -16,7 +16,8 @@ replaced by one control ``thrust`` (N), shared equally along each thruster's axi
 mass, inertia and c.g. position of the aircraft as loaded (point masses and full tanks as the file
 gives them). Atmosphere: ocp's ISA 1976 with the altitude taken as geometric (as JSBSim's). Out of
 scope: ground reactions (the aircraft is airborne, weight-on-wheels 0), the Earth's rotation and
-oblate gravity (flat Earth, g0), fuel burn.
+oblate gravity (flat Earth, g0), fuel burn. Data envelope: the breakpoint ranges of the tables the
+forces use (:mod:`ocp.jsbsim.envelope`), as the states' and outputs' ``valid_lower``/``valid_upper``.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ocp.core.errors import InputError
 from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
+from ocp.jsbsim.envelope import data_envelope, table_nodes
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import ENGINE_CONTROLS, EngineInputs, total_pressure
 from ocp.jsbsim.units import FT, IN, LBF, LBM, PSF, SLUG_FT2, SLUG_FT3
@@ -108,7 +110,32 @@ class JSBSimAircraft(RigidBodyAircraft):
         resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg)
         engines = self.engines.engines if self.engines is not None else []
         self.computed_mixture = {e.index for e in engines if self.engines.mixture_is_computed(resolver, e)}
+        self._find_envelope(air, symbols)
         return used
+
+    def _find_envelope(self, air: AirData, symbols: dict):
+        """The data envelope (:mod:`ocp.jsbsim.envelope`) from the tables that the forces and the
+        engines translate, built once with symbolic inputs."""
+        commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
+        _, _, resolver = self.data.forces(air, commands, self.data.mass.cg)
+        roots = [self.data.aero_node]
+        if self.engines is not None:
+            names = {
+                self.engines.control_name(k, e) for e in self.engines.engines for k in ("throttle", "mixture")
+            }
+            for e in self.engines.engines:
+                roots.extend(getattr(e.engine, "functions", {}).values())
+            commands.update(self.engines.commands({n: ca.SX.sym(n) for n in names}, self.computed_mixture))
+            _, _, resolver = self.data.forces(air, commands, self.data.mass.cg)
+            v = ca.SX.sym("v", 3)
+            env = EngineInputs(uvw=v, pqr=v, pqr_inertial=v, rho=air.rho, pressure=air.pressure,
+                               total_pressure=air.pressure, temperature=air.temperature,
+                               sound_speed=air.sound_speed, cg_in=list(self.data.mass.cg))  # fmt: skip
+            states = {self.engines.state_name(e): ca.SX.sym("x") for e in self.engines.engines}
+            self.engines.evaluate(resolver, env, states)
+        m = self.data.metrics
+        self.envelope_bounds = data_envelope(resolver.tables, table_nodes(*roots), m.incidence, m.wingspan)
+        self.envelope = {name: (b.lower, b.upper) for name, b in self.envelope_bounds.items()}
 
     def _engine_controls(self) -> list[Variable]:
         """The throttle and mixture commands (JSBSim fcs/throttle-cmd-norm[i], mixture-cmd-norm[i])."""
@@ -287,4 +314,5 @@ class JSBSimAircraft(RigidBodyAircraft):
         out["aircraft"] = self.aircraft
         out["fcs_dynamics"] = self.data.fcs_dynamics
         out["propulsion"] = "thrust" if self.engines is None else "engines"
+        out["data_envelope"] = {name: b.to_dict() for name, b in self.envelope_bounds.items()}
         return out

@@ -55,6 +55,7 @@ class Resolver:
         self.conflicts: dict[str, list[Definition]] = {}
         self.cache: dict[str, object] = {}
         self._active: list[str] = []
+        self.tables: list = []  # every <table> translated, in order (for the data envelope)
 
     def define(self, name: str, build: Callable, node: Node, what: str):
         name = normalize(name)

@@ -148,6 +148,20 @@ class Table:
         column_values = [interpolate(row_key, keys, [v[j] for v in values]) for j in range(len(columns))]
         return interpolate(col_key, columns, column_values)
 
+    def key_ranges(self) -> list[tuple[Node, float, float]]:
+        """Each independent variable with its first and last breakpoint (over all layers of a 3-D
+        table, the narrowest): where the table's data end and JSBSim holds the end value."""
+        out = []
+        for dim, var in enumerate(self.variables):
+            if dim == 2:
+                out.append((var, self.breakpoints[0], self.breakpoints[-1]))
+                continue
+            spans = [layer[0] if dim == 0 else (layer[1] or [0.0]) for layer in self.layers]
+            if dim == 1 and all(layer[1] is None or len(layer[1]) == 1 for layer in self.layers):
+                continue  # a single column: no dependence on the column key
+            out.append((var, max(s[0] for s in spans), min(s[-1] for s in spans)))
+        return out
+
     def expression(self, resolve):
         keys = [resolve(var.text, var) for var in self.variables]
         if self.dimension == 3:
