@@ -1,0 +1,126 @@
+"""Are the shipped maneuvers flyable, and what does the smoothing cost? Each maneuver scenario is
+solved whole process (``ocp solve FILE --json --quiet``, timed from the command's start to its
+end), once as shipped and once with the control-rate regularization off (``[solve]
+regularization = 0``), interleaved. Per run: the objective (without the penalty), the penalty's
+value, the worst rate-limit violation on the dense grid (as a fraction of the limit), and per
+control its chattering ratio (total variation against the smoothed one's; 1 is smooth) and its
+largest node-to-node jump.
+
+Run: ``python benchmarks/bench_flyable.py [--repeat 1] [--only NAME]``; writes
+``benchmarks/results/flyable.json``.
+Aims: rate limits within 1e-6 of their limit on the dense grid; the F-16 reversal under 3 s and the
+loop (from its automatic guess) under 10 s, whole process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ("beaver_turn_entry", "f16_heading_reversal", "f16_loop")
+AIMS_S = {"f16_heading_reversal": 3.0, "f16_loop": 10.0}
+AIM_RATE = 1e-6
+
+
+def without_regularization(text: str) -> str:
+    """The scenario text with ``regularization = 0`` in its ``[task.solve]`` table."""
+    if "[task.solve]" in text:
+        return text.replace("[task.solve]", "[task.solve]\nregularization = 0", 1)
+    head, sep, rest = text.partition("\n[[task.phases]]")
+    return head + "\n[task.solve]\nregularization = 0\n" + sep + rest
+
+
+def solve(path: Path) -> tuple[float, dict]:
+    start = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "ocp", "solve", str(path), "--json", "--quiet"],
+        capture_output=True, text=True, cwd=tempfile.gettempdir(), timeout=1200,
+    )  # fmt: skip
+    seconds = time.perf_counter() - start
+    if not done.stdout.strip():
+        raise SystemExit(f"{path.name}: no result ({done.stderr.strip()[-300:]})")
+    return seconds, json.loads(done.stdout)
+
+
+def summary(seconds: float, result: dict) -> dict:
+    checks = result.get("rate_check") or []
+    chatter = result.get("chattering") or {}
+    return {
+        "seconds": seconds,
+        "success": result["success"],
+        "objective": result["objective"],
+        "regularization": result.get("regularization", 0.0),
+        "iterations": result["iterations"],
+        "worst_rate_violation": max((c["worst_violation"] for c in checks), default=0.0),
+        "chattering_ratio": {n: c["ratio"] for n, c in chatter.items()},
+        "largest_jump": {n: c["largest_jump"] for n, c in chatter.items()},
+        "units": {n: result["units"].get(n, "-") for n in chatter},
+    }
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--only", choices=SCENARIOS)
+    args = parser.parse_args(argv)
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in [args.only] if args.only else SCENARIOS:
+            shipped = ROOT / "scenarios" / f"{name}.toml"
+            plain = Path(tmp) / f"{name}_unregularized.toml"
+            plain.write_text(without_regularization(shipped.read_text()))
+            runs = {"shipped": [], "unregularized": []}
+            for _ in range(args.repeat):  # interleaved
+                runs["shipped"].append(summary(*solve(shipped)))
+                runs["unregularized"].append(summary(*solve(plain)))
+            results[name] = {
+                kind: {**rs[-1], "seconds": statistics.median(r["seconds"] for r in rs)}
+                for kind, rs in runs.items()
+            }
+    print(
+        f"\n{'scenario':<22} {'run':<14} {'time':>8} {'ok':>3} {'objective':>13} {'penalty':>9} {'rate viol.':>10}"
+    )
+    for name, r in results.items():
+        for kind, s in r.items():
+            print(f"{name:<22} {kind:<14} {s['seconds']:>7.2f}s {'yes' if s['success'] else 'NO':>3} "
+                  f"{s['objective']:>13.8g} {s['regularization']:>9.2e} {s['worst_rate_violation']:>10.2e}")  # fmt: skip
+    print(
+        "\ncontrol smoothness (chattering ratio, 1 = smooth; largest node-to-node jump), shipped vs unregularized"
+    )
+    for name, r in results.items():
+        a, b = r["shipped"], r["unregularized"]
+        parts = []
+        for n in a["chattering_ratio"]:
+            unit = a["units"][n]
+            scale, shown = (180 / math.pi, "deg") if unit == "rad" else (1.0, unit)
+            parts.append(
+                f"{n} {a['chattering_ratio'][n]:.2f}/{b['chattering_ratio'][n]:.2f} "
+                f"({a['largest_jump'][n] * scale:.3g}/{b['largest_jump'][n] * scale:.3g} {shown})"
+            )
+        print(f"  {name}: " + ", ".join(parts))
+    for name, aim in AIMS_S.items():
+        if name in results:
+            s = results[name]["shipped"]
+            print(
+                f"{name}: {s['seconds']:.2f} s whole process (aim <= {aim:g} s: {'met' if s['seconds'] <= aim else 'missed'})"
+            )
+    worst = max(r["shipped"]["worst_rate_violation"] for r in results.values())
+    print(f"worst rate-limit violation on the dense grid: {worst:.2e} of the limit (aim <= {AIM_RATE:g}: "
+          f"{'met' if worst <= AIM_RATE else 'missed'})")  # fmt: skip
+    out = ROOT / "benchmarks" / "results" / "flyable.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=1))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
