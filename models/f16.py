@@ -56,12 +56,19 @@ along body x, parameter ``engine_angular_momentum``) enters as a rotor angular m
   afterburner branch's. Trim code sets ``power = commanded_power(throttle)``; the method is public.
 * The book's law jumps across power = 50 % and command = 50 % and has kinks at dp = 25 and 50, and
   tgear and the thrust interpolation have kinks at throttle 0.77 and power 50 %: a collocation whose
-  power or throttle crosses them needs ``engine="smooth"``. There each pair of branches is blended with
-  the weight ``(1 + tanh(x / 2w)) / 2`` (w = 1 % of power, 0.005 of throttle), the kinks of rtau become
-  the ramps ``x (1 + tanh(x / 2w)) / 2``, all exact to about exp(-|x|/w) away from the switch, and the
-  rate used is the blended law minus its own value at ``power = command``: ``power_dot = 0`` exactly at
-  ``power = commanded_power``, it has the sign of ``command - power`` everywhere, and it differs from
-  the book's law only within a few w of the 50 % switch (where the book's law is discontinuous).
+  power or throttle crosses them needs ``engine="smooth"``. There the two branches of tgear are blended
+  with the weight ``(1 + tanh(x / 2w)) / 2`` (w = 0.005 of throttle); the branches of the power lag
+  and of the thrust at the 50 % switches (in power and in command) with the quintic smoothstep over
+  50 +- 10 % (twice continuously differentiable, exactly 0 or 1 outside), and the kinks of rtau
+  become ramps ``x s(x)`` over +-10 % of the same smoothstep. The rate used is the blended law minus
+  its own value at ``power = command``: ``power_dot = 0`` exactly at ``power = commanded_power``, it
+  has the sign of ``command - power`` everywhere (slope -1 to -5.9 1/s at the equilibria). The width
+  lets a collocation with intervals of a few tenths of a second follow an afterburner light-off (the
+  book's rate jumps there from about 10 to 250 %/s); its cost against the book's law, measured on a
+  grid of power and command 0..100 % (steps 0.1 %) and of altitude 0..15 km and Mach 0..1: the
+  thrust differs by at most 270 N (1.4 % of the thrust there), only for power within 40..60 %; the
+  power rate by at most 1.35 %/s (the rounded rtau corners) where power and command are both outside
+  40..60 %, by up to 120 %/s inside that band, and not at all farther than 10 % from every switch.
 
 Atmosphere: the book's ADC, not ISA: T = 519 (1 - 0.703e-5 h_ft) degR, 390 degR from 35 000 ft (a
 jump of 1.3 degR there), rho = 2.377e-3 (1 - 0.703e-5 h_ft)^4.14 slug/ft^3 at all altitudes,

@@ -5,6 +5,13 @@ Book units throughout, as CasADi expressions: throttle 0..1, power and commanded
 returns N (the tables are in ft and lbf). ``engine="book"`` is the book's piecewise law,
 ``engine="smooth"`` the same law with its branches blended; both are described in :mod:`ocp.models.f16`,
 whose :class:`~ocp.models.f16.F16` evaluates them for numbers as well.
+
+The smooth law blends the afterburner switches (power and command at 50 %) and rounds the rtau kinks
+over +-``SMOOTH_POWER_WIDTH`` (10 %) of power with a quintic smoothstep, wide enough for a collocation
+mesh to follow a light-off. Against the book's law (power and command 0..100 %, altitude 0..15 km,
+Mach 0..1): thrust within 270 N (1.4 %), nonzero only for power in 40..60 %; power rate within
+1.35 %/s where power and command are both outside 40..60 %, up to 120 %/s inside (where the book's
+rate jumps from about 10 to 250 %/s), identical farther than 10 % from every switch.
 """
 
 from __future__ import annotations
@@ -14,8 +21,8 @@ import casadi as ca
 from ocp.core.units import FT, LBF
 from ocp.physics.tables import Axis, lookup2
 
-# smoothing widths of engine="smooth": power in percent, throttle 0..1
-SMOOTH_POWER_WIDTH = 1.0
+# smoothing widths of engine="smooth": power in percent (the half width of the blends), throttle 0..1
+SMOOTH_POWER_WIDTH = 10.0
 SMOOTH_THROTTLE_WIDTH = 0.005
 
 
@@ -24,9 +31,17 @@ def smooth_step(x, width: float):
     return 0.5 * (1.0 + ca.tanh(x / (2.0 * width)))
 
 
+def blend_step(x, half_width: float):
+    """Step 0 -> 1 over -half_width <= x <= half_width, exactly 0 below and 1 above: the quintic
+    smoothstep 6 s^5 - 15 s^4 + 10 s^3 of s = (x + half_width) / (2 half_width) clipped to 0..1, twice
+    continuously differentiable."""
+    s = ca.fmin(ca.fmax((x + half_width) / (2.0 * half_width), 0.0), 1.0)
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
+
+
 def smooth_ramp(x, width: float):
-    """Smooth max(x, 0): x times the smooth step; exact to exp(-|x|/width) away from 0."""
-    return x * smooth_step(x, width)
+    """Smooth max(x, 0): x times the blend step; exact for |x| >= width."""
+    return x * blend_step(x, width)
 
 
 class F16Engine:
@@ -62,10 +77,10 @@ class F16Engine:
             rate = ca.if_else(power >= ab, k_ab, self.rtau(p2 - power))
             return rate * (p2 - power)
 
-        w_c = smooth_step(c - ab, SMOOTH_POWER_WIDTH)
+        w_c = blend_step(c - ab, SMOOTH_POWER_WIDTH)
 
         def blended(x):
-            w_x = smooth_step(x - ab, SMOOTH_POWER_WIDTH)
+            w_x = blend_step(x - ab, SMOOTH_POWER_WIDTH)
             return (
                 w_c * w_x * k_ab * (c - x)
                 + w_c * (1 - w_x) * self.rtau(up - x) * (up - x)
@@ -93,7 +108,7 @@ class F16Engine:
         low = idle + (mil - idle) * power / 50.0
         high = mil + (mx - mil) * (power - 50.0) / 50.0
         if self.law == "smooth":
-            lbf = low + (high - low) * smooth_step(power - 50.0, SMOOTH_POWER_WIDTH)
+            lbf = low + (high - low) * blend_step(power - 50.0, SMOOTH_POWER_WIDTH)
         else:
             lbf = ca.if_else(power < 50.0, low, high)
         return lbf * LBF

@@ -66,7 +66,7 @@ def test_reversal_respects_its_limits_at_every_node(reversal):
     n = sol.outputs["load_factor"]
     assert np.all(n <= 9 + tol) and np.all(n >= -3 - tol)
     assert np.all(sol.states["alpha"] <= 25 * DEG + tol)
-    assert np.all(sol.controls["throttle"] <= 0.77 + tol)
+    assert np.all(sol.controls["throttle"] <= 1 + tol)
     # the rate limits hold on the whole control polynomial, not only at nodes: differentiate the
     # solved polynomials by central differences on a dense grid inside every interval
     ph = sol.phases[0]
@@ -96,6 +96,13 @@ def test_reversal_time_is_physically_bounded(reversal):
     gamma = sol.interpolate("flight_path_angle", t)
     bound = 9 * G / (V * np.cos(gamma))
     assert np.trapezoid(bound, t) >= math.pi
+
+
+def test_reversal_lights_the_afterburner_and_beats_military_power(reversal):
+    _, sol, _ = reversal
+    assert np.max(sol.controls["throttle"]) > 0.77 + 0.05  # the afterburner is used
+    assert np.max(sol.states["power"]) > 60.0
+    assert sol.final_time < 10.78 - 0.5  # 10.78 s with the throttle held at military power (0.77)
 
 
 def test_reversal_resimulates_closely(reversal):
@@ -145,6 +152,11 @@ def body_axes(states):
     x_axis = np.array([q0**2 + q1**2 - q2**2 - q3**2, 2 * (q1 * q2 + q0 * q3), 2 * (q1 * q3 - q0 * q2)]) / n2
     y_axis = np.array([2 * (q1 * q2 - q0 * q3), q0**2 - q1**2 + q2**2 - q3**2, 2 * (q2 * q3 + q0 * q1)]) / n2
     return x_axis, y_axis
+
+
+def test_loop_has_no_hand_written_guess():
+    task = tomllib.loads((SCENARIOS / "f16_loop.toml").read_text())["task"][0]
+    assert all("guess" not in phase for phase in task["phases"])
 
 
 def test_loop_goes_over_the_top_and_returns_level_on_its_heading(loop):

@@ -6,9 +6,11 @@ the default. The default controls are the phase's initial control conditions (a 
 the controls' default values clipped into their bounds. The default states, with ``method="auto"``,
 come from a simulation of the model with those controls when the initial state is fully known (given,
 or continued from the previous phase's guess), corrected linearly so that they also meet the final
-conditions; the simulation is discarded when it fails or leaves the state bounds, and then (and with
-``method="linear"``) states are interpolated linearly between their initial and final conditions
-(held constant when only one end is given, at their default when neither is). A previous solution
+conditions. When the final conditions fix an attitude and the simulation fails, leaves the state
+bounds or ends more than 60 deg from that attitude, the states are instead a constant-rate rotation
+from the initial attitude to the final one along a constant-speed arc (:mod:`ocp.maneuvers.guess_arc`).
+Failing both (and with ``method="linear"``) states are interpolated linearly between their initial
+and final conditions (held constant when only one end is given, at their default when neither is). A previous solution
 passed to ``solve(guess=...)`` replaces all of this for the phases it has by name.
 """
 
@@ -21,6 +23,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ocp.core.errors import OcpError, SolveError
+from ocp.maneuvers.guess_arc import arc_guess, far_from_final_attitude
 
 log = logging.getLogger("ocp.maneuvers")
 GUESS_STEPS = 200  # fixed RK4 steps of a guess simulation (quiet, cheap, and divergence is caught)
@@ -119,6 +122,16 @@ def phase_guess(
         X = _simulated(
             phase, T, x0, x1, controls, t_x, state_bounds, parameters, strict=spec["method"] == "simulate"
         )
+    if (
+        spec["method"] == "auto"
+        and known
+        and source is None
+        and (X is None or far_from_final_attitude(phase, x0, X))
+    ):
+        arc = arc_guess(phase, T, x0, x1, t_x)
+        if arc is not None:
+            log.info("phase '%s': guess by a constant-rate rotation to the final attitude", phase.name)
+            X = arc
     if X is None:
         X = np.zeros((len(model.states), t_x.size))
         for i, var in enumerate(model.states):
