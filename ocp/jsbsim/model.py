@@ -121,7 +121,9 @@ class JSBSimAircraft(RigidBodyAircraft):
         roots = [self.data.aero_node]
         if self.engines is not None:
             names = {
-                self.engines.control_name(k, e) for e in self.engines.engines for k in ("throttle", "mixture")
+                self.engines.control_name(k, e)
+                for e in self.engines.engines
+                for k in ("throttle", "mixture", "propeller")
             }
             for e in self.engines.engines:
                 roots.extend(getattr(e.engine, "functions", {}).values())
@@ -131,7 +133,7 @@ class JSBSimAircraft(RigidBodyAircraft):
             env = EngineInputs(uvw=v, pqr=v, pqr_inertial=v, rho=air.rho, pressure=air.pressure,
                                total_pressure=air.pressure, temperature=air.temperature,
                                sound_speed=air.sound_speed, cg_in=list(self.data.mass.cg))  # fmt: skip
-            states = {self.engines.state_name(e): ca.SX.sym("x") for e in self.engines.engines}
+            states = {n: ca.SX.sym(n) for e in self.engines.engines for n in self.engines.state_names(e)}
             self.engines.evaluate(resolver, env, states)
         m = self.data.metrics
         self.envelope_bounds = data_envelope(resolver.tables, table_nodes(*roots), m.incidence, m.wingspan)
@@ -153,6 +155,13 @@ class JSBSimAircraft(RigidBodyAircraft):
                 out.setdefault(name, Variable(name, "-", "mixture command, 0..1 (fcs/mixture-cmd-norm; 1 as "
                                               "JSBSim sets it for a running engine)", lower=0.0, upper=1.0,
                                               nominal=0.5, default=1.0))  # fmt: skip
+        for e in self.engines.engines:
+            if self.engines.governed(e):
+                prop, name = e.thruster, self.engines.control_name("propeller", e)
+                out.setdefault(name, Variable(name, "-", "propeller (governor) control, 0..1 (fcs/advance-cmd-norm): "
+                                              f"RPM command {prop.min_rpm:g} + {prop.max_rpm - prop.min_rpm:g} x "
+                                              "control (1, maximum RPM, by default; JSBSim's default is 0)",
+                                              lower=0.0, upper=1.0, nominal=0.5, default=1.0))  # fmt: skip
         return list(out.values())
 
     def _control_names(self) -> list[str]:
@@ -275,6 +284,10 @@ class JSBSimAircraft(RigidBodyAircraft):
             lo, hi, nominal, default, unit, text = self.engines.state_bounds(e)
             out.append(Variable(self.engines.state_name(e), unit, text, lower=lo, upper=hi, nominal=nominal,
                                 default=default))  # fmt: skip
+            if self.engines.governed(e):
+                lo, hi, nominal, default, unit, text = self.engines.governor_bounds(e)
+                out.append(Variable(self.engines.governor_name(e), unit, text, lower=lo, upper=hi,
+                                    nominal=nominal, default=default))  # fmt: skip
         return out
 
     def extra_state_derivatives(self, fs: FlightState) -> dict:

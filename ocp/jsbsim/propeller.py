@@ -11,6 +11,14 @@ moment is the reaction torque ``-sense P_engine / omega`` about the thruster axi
 term ``pqr x (Ixx omega sense)`` as JSBSim writes it, and the p-factor: the thrust acts off the
 axis by ``p_factor * angle`` inches, ``angle`` being the local flow angle against the propeller
 axis including the momentum-theory induced velocity.
+
+A constant-speed propeller (``minpitch`` != ``maxpitch`` and a ``<maxrpm>``) has a second state,
+its governor: FGPropeller moves the blade angle at ``RPM - RPM command`` deg/s, the command being
+``minrpm + (maxrpm - minrpm) advance`` with the propeller control ``advance`` (0..1), and holds it
+between the stops. At a steady state the propeller therefore turns at the commanded RPM with the
+blade angle that balances the engine's torque, or rests on a stop (fine pitch at low power, coarse
+at high speed) at the speed that balances the torque there. The stops are translated by letting
+the state pass them while the blade stays on them (:meth:`Propeller.governor_rate`).
 """
 
 from __future__ import annotations
@@ -20,8 +28,14 @@ import math
 import casadi as ca
 
 from ocp.jsbsim.files import Node
-from ocp.jsbsim.tables import _read_2d, interpolate
+from ocp.jsbsim.tables import _is_const, _read_2d, hat_weight_vector, interpolate
 from ocp.jsbsim.units import value
+
+#: FGPropeller's governor: the blade angle changes by (RPM - RPM command) deg per second
+GOVERNOR_GAIN = 1.0  # deg/(s RPM)
+#: the rate (1/s) at which the governor state returns from beyond a pitch stop (a fast mode,
+#: 1 ms; at a steady state on a stop the state lies (RPM - command)/1000 deg beyond it)
+STOP_RATE = 1000.0
 
 #: a small floor (ft/s) under the local cross-flow speed, so that the p-factor's flow angle over
 #: that speed stays differentiable when the cross-flow vanishes (its effect is below 1e-9 ft)
@@ -67,11 +81,31 @@ class _PropTable:
     def two_dimensional(self) -> bool:
         return self.columns is not None and len(self.columns) > 1
 
+    def _column(self, key, j: int, weights):
+        values = [v[j] for v in self.values]
+        if weights is None:
+            return interpolate(key, self.keys, values)
+        return ca.dot(weights, ca.DM(values))
+
     def __call__(self, key, pitch=None):
+        """The coefficient at advance ratio ``key`` (and blade angle ``pitch``, deg): FGTable's
+        clamped (bi)linear interpolation. The row weights are built once for all columns, and a
+        constant blade angle reads only the two columns about it."""
+        weights = None if _is_const(key) else hat_weight_vector(key, self.keys)
         if not self.two_dimensional:
-            return interpolate(key, self.keys, [v[0] for v in self.values])
-        cols = [interpolate(key, self.keys, [v[j] for v in self.values]) for j in range(len(self.columns))]
-        return interpolate(pitch, self.columns, cols)
+            return self._column(key, 0, weights)
+        cols = self.columns
+        if _is_const(pitch):
+            k = min(max(float(pitch), cols[0]), cols[-1])
+            r = next(i for i, b in enumerate(cols) if b >= k and i > 0)
+            factor = (k - cols[r - 1]) / (cols[r] - cols[r - 1])
+            low = self._column(key, r - 1, weights)
+            return low + factor * (self._column(key, r, weights) - low) if factor else low
+        if weights is None:
+            values = [self._column(key, j, None) for j in range(len(cols))]
+        else:
+            values = ca.vertsplit(ca.mtimes(ca.DM(self.values).T, weights))
+        return interpolate(pitch, cols, values)
 
 
 class Propeller:
@@ -115,37 +149,108 @@ class Propeller:
             if name not in tables:
                 raise node.error(f"a propeller needs a {name} table")
         self.tables = tables
-        if self.max_pitch != self.min_pitch:
-            # FGPropeller: <maxrpm> makes it a constant-speed propeller whose pitch a governor
-            # integrates; <constspeed>0 makes it manual pitch (blade angle set from outside)
-            raise node.error(
-                "variable-pitch propellers (minpitch != maxpitch) are not translated yet: the blade "
-                "pitch is a governor state in JSBSim; use propulsion='thrust'"
-            )
+        # FGPropeller: minpitch != maxpitch makes the pitch variable; <maxrpm> makes it a
+        # constant-speed propeller (a governor), unless <constspeed> says otherwise
+        self.variable_pitch = self.max_pitch != self.min_pitch
+        self.min_rpm = num("minrpm", 0.0)  # RPM
+        self.max_rpm = num("maxrpm", 0.0)
+        constant_speed = node.find("maxrpm") is not None
+        if node.find("constspeed") is not None:
+            constant_speed = int(node.find("constspeed").number()) != 0
+        self.constant_speed = self.variable_pitch and constant_speed
+        if self.variable_pitch:
+            if not constant_speed:
+                raise (node.find("constspeed") or node.require("minpitch")).error(
+                    "a manual-pitch propeller (variable pitch without a governor: no <maxrpm>, or "
+                    "<constspeed>0) is not translated: its blade angle is set from outside through "
+                    f"propulsion/engine[{index}]/blade-angle; use propulsion='thrust'"
+                )
+            if self.max_pitch < self.min_pitch:
+                raise node.require("maxpitch").error("maxpitch must not be below minpitch")
+            for name in ("C_THRUST", "C_POWER"):
+                if not tables[name].two_dimensional:
+                    raise tables[name].node.error(
+                        f"a variable-pitch propeller needs a {name} table of the advance ratio (rows) "
+                        "and the blade angle (columns, deg)"
+                    )
+        else:
+            for name in ("C_THRUST", "C_POWER"):
+                if tables[name].two_dimensional:
+                    raise tables[name].node.error(
+                        f"a fixed-pitch propeller (minpitch = maxpitch) needs a {name} table of the "
+                        "advance ratio alone (FGPropeller looks it up by J only)"
+                    )
         self.pitch = self.min_pitch
 
     # --- equations ------------------------------------------------------------------------------
-    def evaluate(self, rpm, engine_power, env) -> dict:
-        """Thrust (lbf), body force (lbf) and moment about the c.g. (lbf ft), power required
-        (ft lbf/s) and d(RPM)/dt at propeller speed ``rpm`` (RPM) with the engine delivering
-        ``engine_power`` (ft lbf/s); ``env`` is the :class:`~ocp.jsbsim.propulsion.EngineInputs`."""
+    def rpm_command(self, advance):
+        """The governor's RPM command (RPM) for the propeller control ``advance`` (0..1, JSBSim's
+        ``fcs/advance-pos-norm[i]``): ``minrpm + (maxrpm - minrpm) advance``."""
+        return self.min_rpm + (self.max_rpm - self.min_rpm) * advance
+
+    def blade_angle(self, governor):
+        """The blade angle (deg) for the governor state ``governor`` (deg): the state held
+        between the stops ``minpitch`` and ``maxpitch``."""
+        return ca.fmin(ca.fmax(governor, self.min_pitch), self.max_pitch)
+
+    def governor_rate(self, rpm, governor, advance):
+        """d(governor)/dt (deg/s) of FGPropeller's governor: the blade angle moves at
+        ``GOVERNOR_GAIN (RPM - RPM command)``, held at the stops. Beyond a stop the state
+        returns at ``STOP_RATE`` times its distance from it, so a propeller resting on a stop
+        has the steady state ``governor = stop + GOVERNOR_GAIN (RPM - command) / STOP_RATE``
+        with the blade (:meth:`blade_angle`) exactly at the stop, as in JSBSim."""
+        blade = self.blade_angle(governor)
+        return GOVERNOR_GAIN * (rpm - self.rpm_command(advance)) - STOP_RATE * (governor - blade)
+
+    def _flow(self, rpm, env):
+        """Local air velocity at the propeller (ft/s, thruster axes), rev/s, advance ratio J and
+        helical tip Mach number."""
         d = self.diameter
         arm = body_arm_ft(self.location_in, env.cg_in)
         local = ca.mtimes(self.mT.T, env.uvw + ca.cross(env.pqr, arm))
         vel = local[0]
         rps = rpm / 60.0
-        area = 0.25 * d * d * math.pi
-        tip_speed = rps * d * math.pi
-        tip_mach = ca.sqrt(tip_speed**2 + vel**2) / env.sound_speed
+        tip_mach = ca.sqrt((rps * d * math.pi) ** 2 + vel**2) / env.sound_speed
         J = ca.if_else(rps > 0.01, vel / (d * rps), vel / d)
-        ct = self.tables["C_THRUST"](J) * self.ct_factor
-        if "CT_MACH" in self.tables:
-            ct = ct * self.tables["CT_MACH"](tip_mach)
-        cp = self.tables["C_POWER"](J) * self.cp_factor
+        return local, rps, J, tip_mach
+
+    def _pitch(self, pitch):
+        if self.variable_pitch and pitch is None:
+            raise ValueError("a variable-pitch propeller needs its blade angle")
+        return pitch if self.variable_pitch else None
+
+    def _power_required(self, rps, J, tip_mach, env, pitch):
+        cp = self.tables["C_POWER"](J, pitch) * self.cp_factor
         if "CP_MACH" in self.tables:
             cp = cp * self.tables["CP_MACH"](tip_mach)
-        rps_floor = ca.fmax(rps, 0.01)
-        power_required = cp * rps_floor**3 * d**5 * env.rho
+        return cp * ca.fmax(rps, 0.01) ** 3 * self.diameter**5 * env.rho
+
+    @staticmethod
+    def _rpm_dot(rps, engine_power, power_required, ixx):
+        omega = rps * 2.0 * math.pi
+        excess_torque = (engine_power - power_required) / ca.if_else(omega > 0.01, omega, 1.0)
+        return 60.0 * excess_torque / ixx / (2.0 * math.pi)
+
+    def rpm_rate(self, rpm, engine_power, env, pitch=None):
+        """d(RPM)/dt alone (RPM/s), as in :meth:`evaluate` (for the steady-state search)."""
+        pitch = self._pitch(pitch)
+        _, rps, J, tip_mach = self._flow(rpm, env)
+        return self._rpm_dot(rps, engine_power, self._power_required(rps, J, tip_mach, env, pitch), self.ixx)
+
+    def evaluate(self, rpm, engine_power, env, pitch=None) -> dict:
+        """Thrust (lbf), body force (lbf) and moment about the c.g. (lbf ft), power required
+        (ft lbf/s) and d(RPM)/dt at propeller speed ``rpm`` (RPM) with the engine delivering
+        ``engine_power`` (ft lbf/s); ``env`` is the :class:`~ocp.jsbsim.propulsion.EngineInputs`.
+        ``pitch`` is the blade angle (deg) of a variable-pitch propeller (the tables' columns)."""
+        pitch = self._pitch(pitch)
+        d = self.diameter
+        local, rps, J, tip_mach = self._flow(rpm, env)
+        vel = local[0]
+        area = 0.25 * d * d * math.pi
+        ct = self.tables["C_THRUST"](J, pitch) * self.ct_factor
+        if "CT_MACH" in self.tables:
+            ct = ct * self.tables["CT_MACH"](tip_mach)
+        power_required = self._power_required(rps, J, tip_mach, env, pitch)
         thrust = ct * rps**2 * d**4 * env.rho
         acting_y, acting_z = self.location_in[1], self.location_in[2]
         if self.p_factor > 0.0001:
@@ -163,8 +268,7 @@ class Propeller:
         moment = (
             ca.cross(env.pqr_inertial, momentum) + torque + ca.cross(body_arm_ft(acting, env.cg_in), force)
         )
-        excess_torque = (engine_power - power_required) / ca.if_else(omega > 0.01, omega, 1.0)
-        rpm_dot = 60.0 * excess_torque / self.ixx / (2.0 * math.pi)
+        rpm_dot = self._rpm_dot(rps, engine_power, power_required, self.ixx)
         return {"thrust": thrust, "force": force, "moment": moment, "power_required": power_required,
                 "rpm_dot": rpm_dot, "advance_ratio": J}  # fmt: skip
 

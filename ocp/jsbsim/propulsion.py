@@ -9,6 +9,11 @@ doubles it for the afterburner); the mixture likewise (``fcs/mixture-cmd-norm[i]
 aircraft compute in a system: then it is no control). The commands are ganged (one ``throttle``
 and one ``mixture`` for every engine) or, with ``engine_controls="separate"``, one per engine
 (``throttle_1``, ``throttle_2``, ... numbered from 1 for JSBSim's engine 0, 1, ...).
+
+A constant-speed propeller adds the propeller control ``propeller`` (JSBSim's
+``fcs/advance-cmd-norm[i]``, 0..1: the governor's RPM command from ``minrpm`` to ``maxrpm``) and
+the governor state ``blade_angle`` (deg, JSBSim's ``propulsion/engine[i]/blade-angle`` between the
+stops; see :mod:`ocp.jsbsim.propeller`).
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ import numpy as np
 
 from ocp.jsbsim.files import AircraftFiles, Node, load_section
 from ocp.jsbsim.piston import Piston
-from ocp.jsbsim.propeller import DirectThruster, Propeller
+from ocp.jsbsim.propeller import GOVERNOR_GAIN, STOP_RATE, DirectThruster, Propeller
 from ocp.jsbsim.properties import Resolver, normalize
 from ocp.jsbsim.turbine import Turbine
 from ocp.jsbsim.units import triplet
@@ -99,6 +104,19 @@ class Propulsion:
     def state_name(self, engine: Engine) -> str:
         return ("rpm" if engine.engine.kind == "piston" else "n2") + self._suffix(engine)
 
+    @staticmethod
+    def governed(engine: Engine) -> bool:
+        """Whether the engine drives a constant-speed propeller (a governor state and control)."""
+        return getattr(engine.thruster, "constant_speed", False)
+
+    def governor_name(self, engine: Engine) -> str | None:
+        """The governor state of a constant-speed propeller (``blade_angle``), else None."""
+        return "blade_angle" + self._suffix(engine) if self.governed(engine) else None
+
+    def state_names(self, engine: Engine) -> list[str]:
+        """The engine's states: its speed, then the governor of a constant-speed propeller."""
+        return [self.state_name(engine)] + ([self.governor_name(engine)] if self.governed(engine) else [])
+
     def control_name(self, kind: str, engine: Engine) -> str:
         return kind if self.engine_controls == "ganged" else f"{kind}_{engine.index + 1}"
 
@@ -108,12 +126,10 @@ class Propulsion:
                 e.engine.register(resolver)
 
     def mixture_is_computed(self, resolver: Resolver, engine: Engine) -> bool:
-        """Whether a flight-control or system component writes the engine's mixture command."""
-        name = normalize(f"fcs/mixture-cmd-norm[{engine.index}]")
-        return (
-            name in resolver.definitions
-            or normalize(f"fcs/mixture-pos-norm[{engine.index}]") in resolver.definitions
-        )
+        """Whether a flight-control or system component writes the engine's mixture command (a
+        component that writes only the position, as the c310's automatic mixture control from
+        the command, leaves the command a control)."""
+        return normalize(f"fcs/mixture-cmd-norm[{engine.index}]") in resolver.definitions
 
     def commands(self, controls: dict, computed_mixture: set) -> dict:
         """JSBSim command properties from the ocp engine controls (``{name: value}``)."""
@@ -122,6 +138,8 @@ class Propulsion:
             out[f"fcs/throttle-cmd-norm[{e.index}]"] = controls[self.control_name("throttle", e)]
             if e.engine.kind == "piston" and e.index not in computed_mixture:
                 out[f"fcs/mixture-cmd-norm[{e.index}]"] = controls[self.control_name("mixture", e)]
+            if self.governed(e):
+                out[f"fcs/advance-cmd-norm[{e.index}]"] = controls[self.control_name("propeller", e)]
         return out
 
     @staticmethod
@@ -133,6 +151,10 @@ class Propulsion:
 
     def throttle_position(self, resolver: Resolver, engine: Engine):
         return self._position(resolver, "throttle", engine, engine.node)
+
+    def advance_position(self, resolver: Resolver, engine: Engine):
+        """The propeller control's position (``fcs/advance-pos-norm[i]``, else the command)."""
+        return self._position(resolver, "advance", engine, engine.node)
 
     def evaluate(self, resolver: Resolver, env: EngineInputs, states: dict) -> dict:
         """Force (lbf) and moment about the c.g. (lbf ft), body axes, the derivatives of the engine
@@ -146,9 +168,18 @@ class Propulsion:
                 mixture = self._position(resolver, "mixture", e, e.node)
                 engine_rpm = x * e.thruster.gear_ratio
                 power = e.engine.power(engine_rpm, throttle, mixture, env)
-                out = e.thruster.evaluate(x, power["power"], env)
+                pitch, governor = e.thruster.min_pitch, {}
+                if self.governed(e):
+                    state = states[self.governor_name(e)]
+                    advance = self.advance_position(resolver, e)
+                    pitch = e.thruster.blade_angle(state)
+                    governor = {"rpm_command": e.thruster.rpm_command(advance),
+                                "governor_rate": e.thruster.governor_rate(x, state, advance)}  # fmt: skip
+                out = e.thruster.evaluate(x, power["power"], env, pitch)
                 derivatives[self.state_name(e)] = out["rpm_dot"]
-                record = {**power, **out, "engine_rpm": engine_rpm}
+                if governor:
+                    derivatives[self.governor_name(e)] = governor["governor_rate"]
+                record = {**power, **out, **governor, "engine_rpm": engine_rpm, "blade_angle": pitch}
             else:
                 turbine = e.engine.evaluate(x, throttle, resolver, env)
                 out = e.thruster.evaluate(turbine["thrust"], env)
@@ -162,7 +193,9 @@ class Propulsion:
     def steady_states(self, resolver: Resolver, env: EngineInputs) -> dict:
         """The engine states at their equilibrium (trim's guess): N2 at its target; the propeller
         speed at the highest stable root of the torque balance on a grid of speeds (linear
-        interpolation between grid points)."""
+        interpolation between grid points). A constant-speed propeller turns at its RPM command
+        with the blade angle whose torque balance crosses zero on a grid of angles, or, when the
+        engine cannot hold the command even at a stop, rests on that stop at its own root."""
         out = {}
         for e in self.engines:
             name = self.state_name(e)
@@ -171,19 +204,44 @@ class Propulsion:
                 out[name] = e.engine.target_n2(throttle)
                 continue
             mixture = self._position(resolver, "mixture", e, e.node)
-            top = 1.6 * e.engine.max_rpm / e.thruster.gear_ratio
-            grid = np.linspace(0.5 * e.engine.idle_rpm / e.thruster.gear_ratio, top, 40)
-            dots = []
-            for rpm in grid:
-                power = e.engine.power(rpm * e.thruster.gear_ratio, throttle, mixture, env)
-                dots.append(e.thruster.evaluate(float(rpm), power["power"], env)["rpm_dot"])
-            root = ca.SX(0.8 * e.engine.max_rpm / e.thruster.gear_ratio)
-            for k in range(len(grid) - 1):
-                a, b = dots[k], dots[k + 1]
-                crossing = grid[k] + (grid[k + 1] - grid[k]) * a / ca.if_else(a - b != 0, a - b, 1.0)
-                root = ca.if_else(ca.logic_and(a > 0, b <= 0), crossing, root)
-            out[name] = root
+            prop = e.thruster
+            if not self.governed(e):
+                out[name] = self._rpm_root(e, throttle, mixture, env, prop.min_pitch)
+                continue
+            command = prop.rpm_command(self.advance_position(resolver, e))
+            power = e.engine.power(command * prop.gear_ratio, throttle, mixture, env)["power"]
+            angles = np.linspace(prop.min_pitch, prop.max_pitch, 9)
+            dots = [prop.rpm_rate(command, power, env, float(a)) for a in angles]
+            pitch = _crossing(angles, dots, ca.SX(0.5 * (prop.min_pitch + prop.max_pitch)))
+            rpm = command
+            for stop, beyond in ((prop.min_pitch, dots[0] <= 0), (prop.max_pitch, dots[-1] >= 0)):
+                at_stop = self._rpm_root(e, throttle, mixture, env, stop, points=20)
+                rpm = ca.if_else(beyond, at_stop, rpm)
+                pitch = ca.if_else(beyond, stop + GOVERNOR_GAIN * (at_stop - command) / STOP_RATE, pitch)
+            out[name] = rpm
+            out[self.governor_name(e)] = pitch
         return out
+
+    @staticmethod
+    def _rpm_root(e: Engine, throttle, mixture, env: EngineInputs, pitch: float, points: int = 40):
+        """The highest stable root of the torque balance (RPM) at a blade angle (deg)."""
+        gear = e.thruster.gear_ratio
+        grid = np.linspace(0.5 * e.engine.idle_rpm / gear, 1.6 * e.engine.max_rpm / gear, points)
+        dots = []
+        for rpm in grid:
+            power = e.engine.power(rpm * gear, throttle, mixture, env)
+            dots.append(e.thruster.rpm_rate(float(rpm), power["power"], env, pitch))
+        return _crossing(grid, dots, ca.SX(0.8 * e.engine.max_rpm / gear))
+
+    def governor_bounds(self, engine: Engine) -> tuple:
+        """(lower, upper, nominal, default, unit, description) of a governor state (deg)."""
+        prop = engine.thruster
+        margin = 10.0  # deg: room beyond the stops for the state of a propeller resting on one
+        return (prop.min_pitch - margin, prop.max_pitch + margin, max(abs(prop.max_pitch), 1.0),
+                0.5 * (prop.min_pitch + prop.max_pitch), "deg",
+                f"governor of engine {engine.index}'s constant-speed propeller: the blade angle (JSBSim "
+                f"propulsion/engine[{engine.index}]/blade-angle) between the stops {prop.min_pitch:g} and "
+                f"{prop.max_pitch:g} deg; beyond them the blade rests on the stop")  # fmt: skip
 
     def state_bounds(self, engine: Engine) -> tuple:
         """(lower, upper, nominal, default, unit, description) of an engine's state."""
@@ -194,3 +252,14 @@ class Propulsion:
         t = engine.engine
         return (0.0, 1.2 * t.max_n2, t.max_n2, t.idle_n2 + 0.7 * (t.max_n2 - t.idle_n2), "%",
                 f"high-pressure spool speed N2 of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/n2)")  # fmt: skip
+
+
+def _crossing(grid, values: list, default):
+    """The last downward zero crossing (positive, then not) of ``values`` along ``grid``, linear
+    between grid points; ``default`` when there is none."""
+    root = default
+    for k in range(len(grid) - 1):
+        a, b = values[k], values[k + 1]
+        crossing = grid[k] + (grid[k + 1] - grid[k]) * a / ca.if_else(a - b != 0, a - b, 1.0)
+        root = ca.if_else(ca.logic_and(a > 0, b <= 0), crossing, root)
+    return root

@@ -31,15 +31,21 @@ def hat_weights(key, breakpoints: list[float]) -> list:
     if n == 1:
         return [1.0]
 
-    def ramp(j):  # 0 left of breakpoint j-1, 1 right of breakpoint j, linear between
-        x0, x1 = breakpoints[j - 1], breakpoints[j]
-        return ca.fmin(ca.fmax((key - x0) / (x1 - x0), 0.0), 1.0)
+    return ca.vertsplit(hat_weight_vector(key, breakpoints))
 
-    ramps = [ramp(j) for j in range(1, n)]
-    weights = [1.0 - ramps[0]]
-    weights += [ramps[j - 1] - ramps[j] for j in range(1, n - 1)]
-    weights.append(ramps[-1])
-    return weights
+
+def hat_weight_vector(key, breakpoints: list[float]) -> ca.SX:
+    """:func:`hat_weights` as one SX column, built with a few vector operations: ramp j is 0
+    left of breakpoint j-1, 1 right of breakpoint j and linear between."""
+    n = len(breakpoints)
+    if n == 1:
+        return ca.SX(1.0)
+    x0 = ca.DM(breakpoints[:-1])
+    span = ca.DM([breakpoints[j] - breakpoints[j - 1] for j in range(1, n)])
+    ramps = ca.fmin(ca.fmax((ca.SX(key) - x0) / span, 0.0), 1.0)
+    if n == 2:
+        return ca.vertcat(1.0 - ramps[0], ramps[0])
+    return ca.vertcat(1.0 - ramps[0], ramps[: n - 2] - ramps[1:], ramps[n - 2])
 
 
 def interpolate(key, breakpoints: list[float], values: list):
