@@ -12,6 +12,7 @@ import sys
 import casadi as ca
 import numpy as np
 import pytest
+from jsbsim_checks import AIR_NAMES, AIR_PROPERTIES, jsbsim, needs_jsbsim
 
 import ocp
 from ocp.core.errors import ModelError
@@ -19,19 +20,6 @@ from ocp.jsbsim.aircraft import COMMANDS
 from ocp.jsbsim.fcs import component_property
 from ocp.jsbsim.properties import AirData
 
-try:
-    import jsbsim
-except ImportError:  # the checks against JSBSim need it; the error tests do not
-    jsbsim = None
-needs_jsbsim = pytest.mark.skipif(jsbsim is None, reason="the jsbsim package is needed for the JSBSim checks")
-
-AIR_NAMES = ("vt", "alpha", "beta", "p", "q", "r", "alphadot", "betadot", "h_sl", "h_agl", "phi", "theta",
-             "psi", "rho", "sound_speed", "pressure", "temperature")  # fmt: skip
-AIR_PROPERTIES = ("velocities/vt-fps", "aero/alpha-rad", "aero/beta-rad", "velocities/p-aero-rad_sec",
-                  "velocities/q-aero-rad_sec", "velocities/r-aero-rad_sec", "aero/alphadot-rad_sec",
-                  "aero/betadot-rad_sec", "position/h-sl-ft", "position/h-agl-ft", "attitude/phi-rad",
-                  "attitude/theta-rad", "attitude/psi-rad", "atmosphere/rho-slugs_ft3", "atmosphere/a-fps",
-                  "atmosphere/P-psf", "atmosphere/T-R")  # fmt: skip
 FORCES = ("forces/fbx-aero-lbs", "forces/fby-aero-lbs", "forces/fbz-aero-lbs",
           "moments/l-aero-lbsft", "moments/m-aero-lbsft", "moments/n-aero-lbsft")  # fmt: skip
 COMPARED = ("aero/qbar-psf", "velocities/mach", "aero/alpha-deg", "aero/beta-deg", "aero/bi2vel", "aero/ci2vel",

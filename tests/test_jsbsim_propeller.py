@@ -15,17 +15,12 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from jsbsim_checks import jsbsim, needs_jsbsim
 
 import ocp
 from ocp.jsbsim.aircraft import COMMANDS
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import EngineInputs, total_pressure
-
-try:
-    import jsbsim
-except ImportError:
-    jsbsim = None
-needs_jsbsim = pytest.mark.skipif(jsbsim is None, reason="the jsbsim package is needed for the JSBSim checks")
 
 FT, LBF, KT = 0.3048, 4.4482216152605, 1852 / 3600
 AIR = {"vt": "velocities/vt-fps", "alpha": "aero/alpha-rad", "beta": "aero/beta-rad",

@@ -12,26 +12,13 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
+from jsbsim_checks import AIR_NAMES, AIR_PROPERTIES, FT, jsbsim, jsbsim_trim, needs_jsbsim
 
 import ocp
 from ocp.jsbsim.aircraft import COMMANDS
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import EngineInputs, total_pressure
 
-try:
-    import jsbsim
-except ImportError:
-    jsbsim = None
-needs_jsbsim = pytest.mark.skipif(jsbsim is None, reason="the jsbsim package is needed for the JSBSim checks")
-
-FT, LBF = 0.3048, 4.4482216152605
-AIR_NAMES = ("vt", "alpha", "beta", "p", "q", "r", "alphadot", "betadot", "h_sl", "h_agl", "phi", "theta",
-             "psi", "rho", "sound_speed", "pressure", "temperature")  # fmt: skip
-AIR_PROPERTIES = ("velocities/vt-fps", "aero/alpha-rad", "aero/beta-rad", "velocities/p-aero-rad_sec",
-                  "velocities/q-aero-rad_sec", "velocities/r-aero-rad_sec", "aero/alphadot-rad_sec",
-                  "aero/betadot-rad_sec", "position/h-sl-ft", "position/h-agl-ft", "attitude/phi-rad",
-                  "attitude/theta-rad", "attitude/psi-rad", "atmosphere/rho-slugs_ft3", "atmosphere/a-fps",
-                  "atmosphere/P-psf", "atmosphere/T-R")  # fmt: skip
 SPEEDS = {"c172x": (150.0, 250.0), "737": (350.0, 750.0), "T38": (350.0, 750.0)}  # u, ft/s
 COMMANDED = ("elevator", "aileron", "rudder")
 
@@ -218,24 +205,6 @@ def test_total_forces_and_accelerations_match_jsbsim(aircraft, total_tol, angula
     )
 
 
-def _effective_gravity_scale(aircraft, speed_kt, altitude_ft) -> tuple[float, object]:
-    """JSBSim's own trim (as in checks.md) and the ratio of the weight its forces carry there
-    (aerodynamic + propulsive force along the local vertical) to the mass times g0: Earth's
-    rotation (centripetal) and the altitude's weaker gravity, which the flat-Earth model leaves out."""
-    fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-    fdm.set_debug_level(0)
-    fdm.load_model(aircraft)
-    fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = speed_kt, altitude_ft, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
-    fdm.do_trim(1)
-    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
-    F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
-    down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
-    return -down / fdm["inertia/mass-slugs"] / (9.80665 / FT), fdm
-
-
 @needs_jsbsim
 @pytest.mark.parametrize(
     ("aircraft", "speed_kt", "altitude_ft", "alpha_deg", "throttle", "pitch_trim", "flat_alpha_tol"),
@@ -256,7 +225,7 @@ def test_trim_with_engines_matches_jsbsim_trim(aircraft, speed_kt, altitude_ft, 
     assert math.degrees(flat.state["alpha"]) == pytest.approx(alpha_deg, abs=flat_alpha_tol)
     assert flat.controls["throttle"] == pytest.approx(throttle, abs=0.01)
     assert flat.controls["elevator"] == pytest.approx(pitch_trim, abs=0.01)
-    scale, fdm = _effective_gravity_scale(aircraft, speed_kt, altitude_ft)
+    fdm, scale = jsbsim_trim(aircraft, speed_kt, altitude_ft)
     assert 0.99 < scale < 1.0
     mass = model.parameters["mass"].default * scale
     point = ocp.trim(model, speed=speed, altitude=altitude, sideslip=0.0, fix=fix, parameters={"mass": mass})

@@ -12,19 +12,14 @@ import json
 import math
 import shutil
 
+import jsbsim_checks as checks
 import numpy as np
 import pytest
+from jsbsim_checks import FT, jsbsim, needs_jsbsim
 
 import ocp
 from ocp.core.model_card import model_card
 
-try:
-    import jsbsim
-except ImportError:
-    jsbsim = None
-needs_jsbsim = pytest.mark.skipif(jsbsim is None, reason="the jsbsim package is needed for the JSBSim checks")
-
-FT = 0.3048
 SPEED, ALTITUDE = 100 * 1852 / 3600, 5000 * FT  # checks.md: 100 kt, 5000 ft
 
 
@@ -37,18 +32,7 @@ def c172x():
 def jsbsim_trim():
     """JSBSim's trim of checks.md and the ratio of the weight its forces carry to m g0 (the flat,
     non-rotating Earth with g0 makes the aircraft 0.3 % heavier; the mass is scaled to match)."""
-    fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-    fdm.set_debug_level(0)
-    fdm.load_model("c172x")
-    fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = 100.0, 5000.0, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
-    fdm.do_trim(1)
-    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
-    F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
-    down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
-    return fdm, -down / fdm["inertia/mass-slugs"] / (9.80665 / FT)
+    return checks.jsbsim_trim("c172x", 100.0, 5000.0)
 
 
 @pytest.fixture(scope="module")
