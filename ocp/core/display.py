@@ -31,47 +31,32 @@ import numpy as np
 from ocp.core.errors import InputError, UnknownNameError
 from ocp.core.units import UNITS, convert_from_si
 
-#: system -> {SI unit: display unit}; a unit not listed is shown as it is
+_IMPERIAL = {
+    "rad": "deg",
+    "rad/s": "deg/s",
+    "m": "ft",
+    "m/s": "ft/s",
+    "m/s^2": "ft/s^2",
+    "kg": "slug",
+    "N": "lbf",
+    "N m": "lbf ft",
+    "kg m^2": "slug ft^2",
+    "kg m^2/s": "slug ft^2/s",
+    "m^2": "ft^2",
+    "Pa": "psf",
+    "kg/m^3": "slug/ft^3",
+    "kg/s": "lb/s",
+    "W": "hp",
+    "J": "BTU",
+    "W/m^2": "BTU/(h ft^2)",
+}
+
+#: system -> {SI unit: display unit}; a unit not listed is shown as it is. Aviation is imperial
+#: with speeds in knots, masses in pounds and fuel flow per hour.
 SYSTEMS: dict[str, dict[str, str]] = {
     "si": {"rad": "deg", "rad/s": "deg/s"},
-    "imperial": {
-        "rad": "deg",
-        "rad/s": "deg/s",
-        "m": "ft",
-        "m/s": "ft/s",
-        "m/s^2": "ft/s^2",
-        "kg": "slug",
-        "N": "lbf",
-        "N m": "lbf ft",
-        "kg m^2": "slug ft^2",
-        "kg m^2/s": "slug ft^2/s",
-        "m^2": "ft^2",
-        "Pa": "psf",
-        "kg/m^3": "slug/ft^3",
-        "kg/s": "lb/s",
-        "W": "hp",
-        "J": "BTU",
-        "W/m^2": "BTU/(h ft^2)",
-    },
-    "aviation": {
-        "rad": "deg",
-        "rad/s": "deg/s",
-        "m": "ft",
-        "m/s": "kt",
-        "m/s^2": "ft/s^2",
-        "kg": "lb",
-        "N": "lbf",
-        "N m": "lbf ft",
-        "kg m^2": "slug ft^2",
-        "kg m^2/s": "slug ft^2/s",
-        "m^2": "ft^2",
-        "Pa": "psf",
-        "kg/m^3": "slug/ft^3",
-        "kg/s": "lb/h",
-        "W": "hp",
-        "J": "BTU",
-        "W/m^2": "BTU/(h ft^2)",
-    },
+    "imperial": dict(_IMPERIAL),
+    "aviation": {**_IMPERIAL, "m/s": "kt", "kg": "lb", "kg/s": "lb/h"},
 }
 
 #: system -> {variable name: display unit}, where a quantity's name says more than its unit
