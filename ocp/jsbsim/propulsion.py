@@ -246,8 +246,8 @@ class Propulsion:
     def state_bounds(self, engine: Engine) -> tuple:
         """(lower, upper, nominal, default, unit, description) of an engine's state."""
         if engine.engine.kind == "piston":
-            top = 1.6 * engine.engine.max_rpm / engine.thruster.gear_ratio
-            return (0.0, top, engine.engine.max_rpm, 0.85 * engine.engine.max_rpm, "RPM",
+            top_engine = engine.engine.max_rpm / engine.thruster.gear_ratio  # the propeller's RPM
+            return (0.0, 1.6 * top_engine, top_engine, 0.85 * top_engine, "RPM",
                     f"propeller speed of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/propeller-rpm)")  # fmt: skip
         t = engine.engine
         return (0.0, 1.2 * t.max_n2, t.max_n2, t.idle_n2 + 0.7 * (t.max_n2 - t.idle_n2), "%",
