@@ -364,11 +364,17 @@ class Model(metaclass=_ModelMeta):
         drop = {"_symbolic", "dynamics", "output_function", "dynamics_and_outputs", CACHE_ATTRIBUTE}
         return {k: v for k, v in self.__dict__.items() if k not in drop}
 
+    @property
+    def label(self) -> str:
+        """The model's name in titles and messages; a model whose name alone does not say which
+        aircraft it is adds that (``jsbsim:c172x``)."""
+        return self.name
+
     def __repr__(self) -> str:
         layout = getattr(self, "layout", None)
         where = f", {layout} layout" if layout else ""
         return (
-            f"<{type(self).__name__} '{self.name}': {len(self.states)} states, {len(self.controls)} controls, "
+            f"<{type(self).__name__} '{self.label}': {len(self.states)} states, {len(self.controls)} controls, "
             f"{len(self.parameters)} parameters, {len(self.outputs)} outputs{where}>"
         )
 

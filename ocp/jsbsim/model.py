@@ -23,6 +23,7 @@ forces use (:mod:`ocp.jsbsim.envelope`), as the states' and outputs' ``valid_low
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import casadi as ca
 
@@ -321,6 +322,10 @@ class JSBSimAircraft(RigidBodyAircraft):
         fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
         resolver = self.jsbsim_forces(fs)[2]
         return self.engines.steady_states(resolver, self.engine_inputs(fs))
+
+    @property
+    def label(self) -> str:
+        return f"{self.name}:{Path(self.aircraft).stem}"
 
     def summary(self) -> dict:
         out = super().summary()

@@ -89,7 +89,7 @@ def maneuver_figure(solution, names: list[str] | None = None):
     if any(n in model.control_names for n in names):
         handles.append(Line2D([], [], color="0.45", lw=0.9, ls="--", label="control travel"))
     bottom = figure_legend(fig, handles)
-    finish_figure(fig, f"{model.name}: optimal maneuver ({solution.status})", bottom=bottom)
+    finish_figure(fig, f"{model.label}: optimal maneuver ({solution.status})", bottom=bottom)
     return fig
 
 
@@ -194,7 +194,7 @@ def flight_path_figure(solution):
         ax2.set_aspect("equal", adjustable="datalim")
         ax2.grid(alpha=0.3)
         ax2.legend(fontsize=7)
-        finish_figure(fig, f"{solution.model.name}: flight path")
+        finish_figure(fig, f"{solution.model.label}: flight path")
     elif {"range", "h"} <= names:
         fig, ax = plt.subplots(figsize=(8, 4.2))
         for k, ph in enumerate(solution.phases):
@@ -206,7 +206,7 @@ def flight_path_figure(solution):
         ax.set_ylabel(f"h [{z_unit}]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
-        finish_figure(fig, f"{solution.model.name}: flight path")
+        finish_figure(fig, f"{solution.model.label}: flight path")
     else:
         raise InputError(
             f"model '{solution.model.name}' has no north/east/h or range/h states to draw a path"
@@ -263,7 +263,7 @@ def path_constraints_figure(solution):
     handles = [Line2D([], [], color="C0", lw=1.4, label="value"),
                Line2D([], [], color="C3", lw=1.0, ls="--", label="bound")]  # fmt: skip
     bottom = figure_legend(fig, handles)
-    finish_figure(fig, f"{solution.model.name}: path constraints", bottom=bottom)
+    finish_figure(fig, f"{solution.model.label}: path constraints", bottom=bottom)
     return fig
 
 

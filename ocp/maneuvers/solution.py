@@ -398,7 +398,7 @@ class ManeuverSolution:
             else ""
         )
         lines += [
-            f"{self.model.name}: {'solved' if self.success else 'FAILED'} ({self.status}{solver}), "
+            f"{self.model.label}: {'solved' if self.success else 'FAILED'} ({self.status}{solver}), "
             f"objective {self.objective:.8g}, final time {self.final_time:.6g} s"
             + (
                 f" (the rate regularization, weight {self.regularization_weight:g}, adds "

@@ -58,7 +58,7 @@ def run_linearize_task(task: dict, out: Path, name: str) -> TaskResult:
         point = exc.trim_point
         files = [write_json(out / f"{name}.json", {"trim": point.to_dict()})]
         return TaskResult(
-            name, "linearize", False, f"linearize {model.name}: trim FAILED\n    {point.message}", files
+            name, "linearize", False, f"linearize {model.label}: trim FAILED\n    {point.message}", files
         )
     result = analyse(model, point, outputs, aircraft_class, category)
     data = result.to_dict()
@@ -67,7 +67,7 @@ def run_linearize_task(task: dict, out: Path, name: str) -> TaskResult:
         from ocp.linear.plots import write_plots
 
         files += write_plots(result.linear, result.modes, out, stem=name)
-    summary = f"linearize {model.name}: " + ", ".join(
+    summary = f"linearize {model.label}: " + ", ".join(
         f"{m.name} {m.eigenvalue.real:.3g}{m.eigenvalue.imag:+.3g}j" for m in result.modes.modes
     )
     if result.derivatives is None:

@@ -159,7 +159,7 @@ def run_solve_task(task: dict, out: Path, name: str) -> TaskResult:
         else ""
     )
     summary = (
-        f"solve {model.name}: {'ok' if solution.success else 'FAILED'} ({solution.status}), "
+        f"solve {model.label}: {'ok' if solution.success else 'FAILED'} ({solution.status}), "
         f"final time {solution.final_time:.6g} s, objective {solution.objective:.6g}, "
         f"max defect {data.get('max_defect', float('nan')):.2e}{deviation}"
     )

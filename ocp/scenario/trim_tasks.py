@@ -71,11 +71,11 @@ def run_trim_task(task: dict, out: Path, name: str) -> TaskResult:
             sim = simulate(model, duration, point.state, point.controls, point.parameters, dt=0.05)
             names = ["V", "alpha", "beta", "p", "q", "r", "phi", "theta", "h"]
             spans = {n: 0.02 * model.states[n].nominal for n in names}
-            title = f"{model.name}: simulation from the trim '{name}' (flat lines: the trim holds)"
+            title = f"{model.label}: simulation from the trim '{name}' (flat lines: the trim holds)"
             files.append(str(sim.plot(out / f"{name}_verification.png", names, min_span=spans, title=title)))
     files.insert(0, write_json(out / f"{name}.json", point.to_dict()))
     summary = (
-        f"trim {model.name}: {'ok' if point.success else 'FAILED'}, alpha {math.degrees(point.state['alpha']):.4g} deg, "
+        f"trim {model.label}: {'ok' if point.success else 'FAILED'}, alpha {math.degrees(point.state['alpha']):.4g} deg, "
         + ", ".join(
             _shown(c, point.controls[c], point.units.get(c, "-")) for c in model.default_trim_controls
         )
@@ -142,7 +142,7 @@ def run_sweep_task(task: dict, out: Path, name: str) -> TaskResult:
     if plot:
         files.append(str(result.plot(out / f"{name}.png")))
     ok = result.succeeded == len(result.points)
-    summary = f"sweep {model.name}: {result.succeeded}/{len(result.points)} points trimmed"
+    summary = f"sweep {model.label}: {result.succeeded}/{len(result.points)} points trimmed"
     if result.points_outside_envelope:
         summary += f"\n    WARNING: {result.points_outside_envelope} trimmed points lie outside the model's data envelope"
     data = {
@@ -212,7 +212,7 @@ def run_simulate_task(task: dict, out: Path, name: str) -> TaskResult:
         name,
         "simulate",
         True,
-        f"simulate {model.name}: {duration:g} s, final h {final.get('h', float('nan')):.1f} m",
+        f"simulate {model.label}: {duration:g} s, final h {final.get('h', float('nan')):.1f} m",
         files,
     )
 

@@ -137,7 +137,7 @@ class Prepared:
 
     def not_square_message(self, model: Model) -> str:
         return (
-            f"cannot trim {model.name} at {self.cond.describe()} by Newton's method: {int(np.sum(self.free))} "
+            f"cannot trim {model.label} at {self.cond.describe()} by Newton's method: {int(np.sum(self.free))} "
             f"unknowns are free for {len(self.problem.constraint_names)} conditions (not a square system); use "
             "method='auto' or 'ipopt'"
         )
@@ -333,7 +333,7 @@ def _trim_point(
         point.success = False
         theta = math.degrees(point.state["theta"])
         point.message = (
-            f"cannot trim {model.name} at {cond.describe()}: its pitch attitude theta = {theta:.4g} deg is "
+            f"cannot trim {model.label} at {cond.describe()}: its pitch attitude theta = {theta:.4g} deg is "
             "within 1 deg of +/-90 deg, the singularity of the Euler angles trims are solved in; no trim is "
             "reported there (a maneuver through it can use the quaternion layout)"
         )
@@ -362,9 +362,9 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
     failed = [(n, v) for n, v in point.residuals.items() if not abs(v) <= RESIDUAL_TOLERANCE]
     failed.sort(key=lambda kv: (math.isfinite(kv[1]), -abs(kv[1]) if math.isfinite(kv[1]) else 0.0))
     solver = "Newton" if point.method == "newton" else "IPOPT"
-    parts = [f"cannot trim {model.name} at {point.condition.describe()} ({solver}: {status})"]
+    parts = [f"cannot trim {model.label} at {point.condition.describe()} ({solver}: {status})"]
     if status == "Invalid_Starting_Point":
-        parts[0] = f"cannot trim {model.name} at {point.condition.describe()}"
+        parts[0] = f"cannot trim {model.label} at {point.condition.describe()}"
     if at_limits:
         parts.append("; ".join(at_limits))
     left = [f"{n} = {v:.3g}" for n, v in failed[:3]]
