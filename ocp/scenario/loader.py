@@ -44,7 +44,7 @@ from pathlib import Path
 
 from ocp.core.errors import OcpError, ScenarioError, shorten
 from ocp.scenario.tasks import TASK_CHECKS, TASK_KINDS
-from ocp.scenario.values import TaskResult, check_task_name, variable_units
+from ocp.scenario.values import TaskResult, check_task_name, shared_models, variable_units
 
 MAX_SCENARIO_BYTES = 10_000_000
 """Largest scenario file read, bytes (the shipped ones are a few kB)."""
@@ -199,6 +199,11 @@ def run_scenario(
 
 
 def _run_tasks(data: dict, out_dir, progress, report: Path | None = None) -> list[TaskResult]:
+    with shared_models():
+        return _run_checked_tasks(data, out_dir, progress, report)
+
+
+def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> list[TaskResult]:
     check_scenario(data)
     out = output_folder(data, out_dir)
     if out.exists() and not out.is_dir():

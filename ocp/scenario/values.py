@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -100,13 +102,35 @@ def named_values(table, schema, what: str) -> dict[str, float]:
     return out
 
 
+_shared_models: dict | None = None
+
+
+@contextlib.contextmanager
+def shared_models():
+    """Within it, :func:`model_for` builds one model per name and options and hands the same one to
+    every task that asks (checking and running a scenario's tasks load each model once)."""
+    global _shared_models
+    outer = _shared_models
+    _shared_models = {} if outer is None else outer
+    try:
+        yield
+    finally:
+        _shared_models = outer
+
+
 def model_for(task: dict):
     options = task.get("model_options", {})
     if not isinstance(options, dict):
         raise ScenarioError("model_options must be a table")
     if not isinstance(task.get("model"), str):
         raise ScenarioError(f"model must be a model name (text), got {shorten(repr(task.get('model')))}")
-    return load_model(task["model"], **options)
+    if _shared_models is None:
+        return load_model(task["model"], **options)
+    # the JSBSim root folder may come from the environment (--jsbsim-root sets it)
+    key = (task["model"], repr(sorted(options.items(), key=repr)), os.environ.get("JSBSIM_ROOT"))
+    if key not in _shared_models:
+        _shared_models[key] = load_model(task["model"], **options)
+    return _shared_models[key]
 
 
 def variable_units(task: dict) -> dict[str, str]:

@@ -117,10 +117,15 @@ class TrimProblem:
             objective = ca.sumsqr((u - controls.defaults) / controls.nominal) + (x[ix["beta"]] / 0.1) ** 2
         pars = ca.vertcat(p, n_given)
         g_all = ca.vertcat(*g)
-        nlp = {"x": zs, "p": pars, "f": objective, "g": g_all}
-        self.solver = ca.nlpsol("trim", "ipopt", nlp, IPOPT_OPTIONS)
+        self._nlp = {"x": zs, "p": pars, "f": objective, "g": g_all}
         self.residual_function = ca.Function("trim_residuals", [zs, pars], [g_all * self.constraint_scales])
         self._equations = (zs, pars, g_all)
+
+    @cached_property
+    def solver(self) -> ca.Function:
+        """The IPOPT NLP; built when a condition first needs it (a square trim that Newton solves
+        never does, and building it costs seconds on a large model)."""
+        return ca.nlpsol("trim", "ipopt", self._nlp, IPOPT_OPTIONS)
 
     @cached_property
     def newton_function(self) -> ca.Function:
