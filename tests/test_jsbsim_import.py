@@ -238,6 +238,8 @@ def test_load_by_name_path_and_model_name():
     assert by_option.control_names == by_name.control_names == by_path.control_names
     assert by_option.control_names == ["throttle", "elevator", "aileron", "rudder", "flaps"]
     assert by_name.parameters["mass"].default == pytest.approx(by_path.parameters["mass"].default)
+    assert by_name.label == by_path.label == "jsbsim:c172x" and "'jsbsim:c172x'" in repr(by_name)
+    assert ocp.load_model("beaver").label == "beaver"
     with pytest.raises(ModelError, match="unknown JSBSim aircraft 'no_such_plane'"):
         ocp.load_model("jsbsim:no_such_plane")
 

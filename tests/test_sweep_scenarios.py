@@ -106,3 +106,23 @@ def test_cli_sweep_csv_and_plot(capsys, tmp_path):
     assert png.stat().st_size > 1000
     status, _, err = run_cli(capsys, "sweep", "beaver", "--speed", "45")
     assert status == 2 and "swept flag" in err
+
+
+def test_a_scenario_loads_each_model_once(tmp_path, monkeypatch):
+    """Two tasks on the Beaver and one on another mass option: two models built, not three; the
+    cache lives only while the scenario runs."""
+    import ocp.scenario.values as values
+
+    built = []
+    real = values.load_model
+    monkeypatch.setattr(values, "load_model", lambda name, **kw: built.append((name, kw)) or real(name, **kw))
+    file = tmp_path / "two.toml"
+    file.write_text(
+        "[[task]]\nkind = 'trim'\nname = 'a'\nmodel = 'beaver'\nspeed = 45\n"
+        "[[task]]\nkind = 'trim'\nname = 'b'\nmodel = 'beaver'\nspeed = 50\n"
+        "[[task]]\nkind = 'trim'\nname = 'c'\nmodel = 'beaver'\nspeed = 45\nmodel_options = { mass = 2000 }\n"
+    )
+    results = run_scenario(file, tmp_path / "out")
+    assert [r.success for r in results] == [True] * 3
+    assert built == [("beaver", {}), ("beaver", {"mass": 2000})]
+    assert values._shared_models is None
