@@ -1,0 +1,107 @@
+"""The JSBSim coverage table (ocp.jsbsim.coverage): its rows for an aircraft that works, one the
+translator refuses and a glider, its Markdown, its cruise speed, and its command line on a folder
+without aircraft.
+
+References: the lift equation (the cruise speed), the ``jsbsim`` 1.3.3 wheel (JSBSim's own trim of
+the c172x, which the row compares with) and its aircraft folder (the X15's rocket engine).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from jsbsim_checks import jsbsim, needs_jsbsim
+
+import ocp
+from ocp.jsbsim import coverage
+
+
+def test_cruise_speed_flies_at_the_lift_coefficient():
+    """0.5 rho V^2 S C_L = m g at the speed returned, for any wing loading."""
+    model = ocp.load_model("beaver")
+    h = 1524.0
+    for cl in coverage.CRUISE_LIFT_COEFFICIENTS:
+        V = coverage.cruise_speed(model, h, cl)
+        rho = float(model.atmosphere(h).density)
+        lift = 0.5 * rho * V**2 * model.reference_geometry().S * cl
+        assert lift == pytest.approx(model.parameters["mass"].default * 9.80665, rel=1e-12)
+
+
+def test_markdown_marks_each_column_and_counts():
+    rows = [
+        {"aircraft": "a", "imports": True, "evaluates": True, "trims": True, "matches": True, "reason": "",
+         "speed_kt": 100.4, "altitude_ft": 5000.0},
+        {"aircraft": "g", "imports": True, "evaluates": True, "trims": None, "matches": None,
+         "reason": "no throttle"},
+        {"aircraft": "x", "imports": False, "evaluates": False, "trims": False, "matches": False,
+         "reason": "ModelError: a | b"},
+    ]  # fmt: skip
+    lines = coverage.markdown(rows).splitlines()
+    assert lines[2] == "| a | yes | yes | yes | yes | 100 kt, 5000 ft |  |"
+    assert lines[3] == "| g | yes | yes | n/a | n/a |  | no throttle |"
+    assert lines[4] == "| x | no | no | no | no |  | ModelError: a \\| b |"
+    assert lines[-1] == "3 aircraft: 2 imports, 2 evaluates, 1 trims, 1 matches."
+
+
+def test_command_line_without_aircraft_folder_is_one_line_error(tmp_path, capsys):
+    assert coverage.main(["--root", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: no JSBSim root folder with aircraft/") and "\n" not in err
+
+
+@needs_jsbsim
+def test_rows_for_a_working_a_refused_and_an_unpowered_aircraft(tmp_path):
+    """The c172x imports, trims at CL 0.4 (about 110 kt at 5000 ft) and agrees with JSBSim's own
+    trim there; the X15's rocket engine is refused with the element named; the SGS glider has no
+    throttle and so no level cruise."""
+    root = jsbsim.get_default_root_dir()
+    row = coverage.check_aircraft("c172x", root, True)
+    assert all(row[c] for c in coverage.COLUMNS), row["reason"]
+    assert row["lift_coefficient"] == 0.4 and 100 < row["speed_kt"] < 120
+    assert row["differences"]["alpha_deg"] < coverage.ALPHA_TOL_DEG
+    assert row["ocp_in_jsbsim"]["linear_ft_s2"] < row["jsbsim"]["linear_ft_s2"] + coverage.LINEAR_STEADY_TOL
+    json.dumps(row, allow_nan=False)  # strict JSON
+    refused = coverage.check_aircraft("X15", root, True)
+    assert not refused["imports"] and "<rocket_engine>" in refused["reason"]
+    glider = coverage.check_aircraft("SGS", root, True)
+    assert glider["imports"] and glider["evaluates"] and glider["trims"] is None
+    out = tmp_path / "rows.json"
+    assert coverage.main(["--only", "X15", "--json", str(out), "--markdown", str(tmp_path / "t.md")]) == 0
+    assert json.loads(out.read_text())[0]["aircraft"] == "X15"
+    assert "| X15 | no |" in (tmp_path / "t.md").read_text()
+    assert math.isfinite(row["speed_kt"])
+
+
+def test_command_line_refuses_unknown_aircraft_and_unwritable_files(tmp_path, capsys):
+    root = tmp_path / "root"
+    (root / "aircraft" / "plane").mkdir(parents=True)
+    (root / "aircraft" / "plane" / "plane.xml").write_text("<fdm_config/>")
+    assert coverage.main(["--root", str(root), "--only", "plane", "nope"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: no aircraft nope in") and err.endswith("allowed: plane") and "\n" not in err
+    assert coverage.main(["--root", str(root), "--json", str(tmp_path / "missing" / "rows.json")]) == 2
+    assert "folder" in capsys.readouterr().err and not (tmp_path / "missing").exists()
+
+
+@needs_jsbsim
+def test_ctrl_c_keeps_the_rows_checked_so_far(tmp_path):
+    """SIGINT while the second aircraft is checked: exit 130, and the JSON holds the first row."""
+    import signal
+    import subprocess
+    import sys
+
+    out = tmp_path / "rows.json"
+    cmd = [sys.executable, "-m", "ocp.jsbsim.coverage", "--only", "X15", "c172x", "737", "--json", str(out)]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:
+        if line.startswith("[2/3]"):
+            break
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "interrupted" in stderr and "Traceback" not in stderr
+    rows = json.loads(out.read_text())
+    assert rows[0]["aircraft"] == "X15" and len(rows) < 3
+    assert "| X15 | no |" in stdout
