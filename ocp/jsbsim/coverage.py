@@ -180,13 +180,13 @@ def _jsbsim_at_trim(root, name: str, model, point) -> tuple[float, float]:
 def _ocp_cruise(model, speed: float, altitude: float, mass: float | None = None):
     """The level trim with zero sideslip; with ``mass``, as JSBSim trims: that mass and the controls
     JSBSim's trim leaves at its defaults (gear down, propeller governors at 0, minimum RPM)."""
-    import ocp
+    from ocp.steady.solver import trim
 
     fix = {"gear": 1.0} if "gear" in model.control_names else {}  # JSBSim's default: gear down
     if mass is not None:
         fix.update({n: 0.0 for n in model.control_names if n.startswith("propeller")})
     parameters = {} if mass is None else {"mass": mass}
-    return ocp.trim(model, speed=speed, altitude=altitude, sideslip=0.0, fix=fix, parameters=parameters)
+    return trim(model, speed=speed, altitude=altitude, sideslip=0.0, fix=fix, parameters=parameters)
 
 
 def check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
@@ -199,11 +199,11 @@ def check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
 
 
 def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
-    import ocp
+    from ocp.core.registry import load_model
 
     row = {"aircraft": name, **{c: False for c in COLUMNS}, "reason": ""}
     try:
-        model = ocp.load_model("jsbsim", aircraft=name, jsbsim_root=str(root))
+        model = load_model("jsbsim", aircraft=name, jsbsim_root=str(root))
         row["states"], row["controls"] = len(model.states), list(model.control_names)
     except OcpError as exc:
         row["reason"] = _first_line(exc)
