@@ -256,3 +256,39 @@ def test_unsupported_engine_names_the_element():
     with pytest.raises(ocp.core.errors.ModelError, match=r"<numboostspeeds> at .*propulsion='thrust'"):
         ocp.load_model("jsbsim:p51d")
     assert "thrust" in ocp.load_model("jsbsim", aircraft="c310", propulsion="thrust").control_names
+
+
+@needs_jsbsim
+def test_spool_speed_derivative_is_smooth_through_its_target():
+    """JSBSim's spool moves N2 at its spool-up rate below the target and at three times that rate
+    (spool-down) above it. The translation blends the two, so d(dN2/dt)/dN2 is continuous through
+    the target, the steady state of every trim. On either side it is the mean rate over 1 %, and
+    far from the target dN2/dt is JSBSim's rate, with down three times up."""
+    model = ocp.load_model("jsbsim:737")
+    point = ocp.trim(model, speed=280 * 0.514444, altitude=20000 * FT)
+    x0, u, p = (np.array(v, dtype=float) for v in (model.states.to_array(point.state),
+                model.controls.to_array(point.controls), model.parameters.to_array(point.parameters)))  # fmt: skip
+    i = model.states.index("n2_1")
+    X = ca.SX.sym("x", len(x0))
+    rate = ca.Function("rate", [X], [model.dynamics(X, u, p)[i]])
+    slope = ca.Function("slope", [X], [ca.jacobian(model.dynamics(X, u, p)[i], X)[i]])
+
+    def at(offset, fn):
+        x = x0.copy()
+        x[i] += offset
+        return float(fn(x))
+
+    assert abs(at(0.0, rate)) < 1e-9  # the trim: N2 at its target
+    below, above = at(-1e-4, slope), at(1e-4, slope)
+    assert below < 0 and above == pytest.approx(below, rel=1e-3)
+    engine = model.engines.engines[0].engine
+    rho_ratio = float(model.atmosphere(point.state["h"]).density) / (0.0023769 * 515.378818)
+
+    def jsbsim_rate(n2, k):  # FGSpoolUp, %/s, for k = 1 (up) and 3 (down)
+        n = min(1.0, (n2 - engine.idle_n2) / (engine.max_n2 - engine.idle_n2) + 0.1)
+        return k * 90.0 / (engine.bypass_ratio + 3.0) / (1 + 3 * (1 - n) ** 3 + 1 - rho_ratio)
+
+    # 6 % from the target: tanh(6) = 1 - 1.2e-5
+    assert at(-6.0, rate) == pytest.approx(jsbsim_rate(x0[i] - 6.0, 1.0), rel=1e-4)
+    assert -at(6.0, rate) == pytest.approx(jsbsim_rate(x0[i] + 6.0, 3.0), rel=1e-4)
+    assert below == pytest.approx(-(at(-1e-4, rate) / 1e-4), rel=1e-3)

@@ -5,9 +5,11 @@ The high-pressure spool speed N2 (%) is a state. FGTurbine moves it towards
 rate of FGSpoolUp, ``90 k / (BPR + 3) / (1 + 3 (1 - n)^3 + 1 - rho/rho_SL)`` %/s with
 ``n = min(1, N2norm + 0.1)`` and k = 1 up, 3 down (or the file's N2SpoolUp/N2SpoolDown
 functions). That rate limit is smoothed here: ``dN2/dt = rate tanh(error / SEEK_WIDTH)``, the same
-rate as JSBSim's beyond a few ``SEEK_WIDTH`` from the target and an exponential approach inside it
-(time constant ``SEEK_WIDTH / rate``, about 0.1 s for the 737's CFM56 near full power), with the same
-steady state. The thrust is FGTurbine's Run(): ``idle + (mil - idle) N2norm^2``, ``idle`` and
+rate as JSBSim's beyond a few ``SEEK_WIDTH`` from the target and an exponential approach inside it,
+with the same steady state; ``rate`` blends from the spool-down to the spool-up rate as
+``(1 + tanh(error / SEEK_WIDTH)) / 2``, so that the derivative is smooth at the steady state too
+(time constant there ``SEEK_WIDTH`` over the mean of the two rates, about 0.06 s for the 737's
+CFM56 near full power). The thrust is FGTurbine's Run(): ``idle + (mil - idle) N2norm^2``, ``idle`` and
 ``mil`` the ``milthrust`` scaled by the IdleThrust and MilThrust functions, times ``1 - bleed``;
 the afterburner (``augmented`` 1) by ``augmethod`` 2 adds ``(maxthrust AugThrust - thrust)
 min(throttle - 1, 1)`` for a throttle position above 1, and by ``augmethod`` 1 switches to
@@ -113,5 +115,10 @@ class Turbine:
             return factor * 90.0 / (self.bypass_ratio + 3.0) / (1 + 3 * (1 - n) ** 3 + (1 - density_ratio))
 
         error = target - n2
-        speed = ca.if_else(error >= 0, rate("N2SpoolUp", 1.0), rate("N2SpoolDown", 3.0))
-        return {"thrust": thrust, "n2_dot": speed * ca.tanh(error / SEEK_WIDTH)}
+        # the spool-up rate above the target, the spool-down rate below, blended over the same
+        # width: a switch at error = 0, the steady state itself, would put a kink into the
+        # Jacobian at every trim and stall the collocation NLP near it
+        up, down = rate("N2SpoolUp", 1.0), rate("N2SpoolDown", 3.0)
+        step = ca.tanh(error / SEEK_WIDTH)
+        speed = down + (up - down) * 0.5 * (1.0 + step)
+        return {"thrust": thrust, "n2_dot": speed * step}
