@@ -39,17 +39,21 @@ def _fmt(seconds: float) -> str:
     return f"{seconds:.3f} s"
 
 
-def interleaved_medians(cases: dict, rounds: int) -> dict[str, float]:
+def interleaved_medians(cases: dict, rounds: int, calls: int = 1) -> dict[str, float]:
     """``cases``: {name: (fn, count, note)}. Each round times every case once, in turn, so machine
-    load affects all alike; returns the median seconds per item (time / count) of each case."""
+    load affects all alike; returns the median seconds per item (time / count) of each case. With
+    ``calls`` > 1 a round times that many back-to-back calls of each case (their mean is the
+    sample), so that a sub-millisecond case is not timed only right after another case has
+    evicted its code and data from the CPU caches."""
     import statistics
 
     samples: dict[str, list[float]] = {name: [] for name in cases}
     for _ in range(rounds):
         for name, (fn, count, _) in cases.items():
             start = time.perf_counter()
-            fn()
-            samples[name].append((time.perf_counter() - start) / count)
+            for _ in range(calls):
+                fn()
+            samples[name].append((time.perf_counter() - start) / (count * calls))
     return {name: statistics.median(s) for name, s in samples.items()}
 
 

@@ -2,8 +2,9 @@
 affects all alike; the table gives medians over the rounds and ratios to a baseline measured in the
 same run. Cases: the F-16 and Beaver level trims and an F-16 coordinated turn by the default path
 (Newton where the trim is square) and forced through the IPOPT NLP; a sweep's cost per point; and,
-when the optional ``jsbsim`` package is installed, JSBSim's own full trim of its shipped F-16 and
-C172 at comparable conditions (the baseline then).
+when the optional ``jsbsim`` package is installed, JSBSim's own full trim (``do_trim(1)``) of its
+shipped F-16 and c172x at comparable conditions: the baseline then, each row's note giving its
+ratio to JSBSim's trim of the comparable aircraft (F-16 rows to the F-16, Beaver rows to the c172x).
 
 Run: ``python benchmarks/bench_trim.py [--rounds N] [--json FILE]`` (default
 ``benchmarks/results/trim.json``). A "cold" trim starts from the physics guess; the solver of a
@@ -81,11 +82,13 @@ def jsbsim_cases() -> dict:
     except ImportError:
         print("(jsbsim not installed: pip install jsbsim to compare with JSBSim's trim)")
         return {}
+    from ocp.jsbsim.coverage import quiet_jsbsim_output
+
     cases = {}
-    for aircraft, speed_kt, alt_ft in (("f16", 502 / 1.68781, 1000.0), ("c172p", 100.0, 2000.0)):
-        fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-        fdm.set_debug_level(0)
-        with _Quiet():
+    for aircraft, speed_kt, alt_ft in (("f16", 502 / 1.68781, 1000.0), ("c172x", 100.0, 2000.0)):
+        with quiet_jsbsim_output():
+            fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
+            fdm.set_debug_level(0)
             fdm.load_model(aircraft)
             fdm["ic/h-sl-ft"] = alt_ft
             fdm["ic/vt-kts"] = speed_kt
@@ -94,42 +97,42 @@ def jsbsim_cases() -> dict:
             fdm["propulsion/set-running"] = -1
 
         def trim_once(fdm=fdm):
-            with _Quiet():
+            with quiet_jsbsim_output():
                 fdm.run_ic()
-                fdm["simulation/do_simple_trim"] = 1  # JSBSim's full trim (tFull)
+                fdm.do_trim(1)  # JSBSim's full trim (tFull)
 
         cases[f"JSBSim {aircraft} full trim"] = (trim_once, 1, f"{speed_kt:.0f} kt, {alt_ft:.0f} ft")
     return cases
 
 
-class _Quiet:
-    """JSBSim prints its banner and trim report to stdout: send fd 1 to /dev/null meanwhile."""
-
-    def __enter__(self):
-        sys.stdout.flush()
-        self.devnull = os.open(os.devnull, os.O_WRONLY)
-        self.saved = os.dup(1)
-        os.dup2(self.devnull, 1)
-
-    def __exit__(self, *exc):
-        os.dup2(self.saved, 1)
-        os.close(self.devnull)
-        os.close(self.saved)
+#: the JSBSim trim each of our rows is compared with (its note gives the ratio)
+COMPARABLE = {"f16": "JSBSim f16 full trim", "beaver": "JSBSim c172x full trim"}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=21)
+    parser.add_argument("--calls", type=int, default=5, help="back-to-back calls per case and round")
     parser.add_argument("--json", default=str(Path(__file__).parent / "results" / "trim.json"))
     args = parser.parse_args()
     cases = {**our_cases(), **jsbsim_cases()}
     for fn, _, _ in cases.values():
         fn()  # build solvers, load models
-    medians = interleaved_medians(cases, args.rounds)
+    medians = interleaved_medians(cases, args.rounds, args.calls)
     baseline = "JSBSim f16 full trim" if "JSBSim f16 full trim" in medians else "f16 level trim (ipopt)"
-    rows = [(name, medians[name], cases[name][2]) for name in cases]
-    print_table(f"Trim, median of {args.rounds} interleaved rounds", rows, baseline=baseline)
-    write_record(args.json, "trim", args.rounds, rows, baseline)
+    rows = []
+    for name in cases:
+        note = cases[name][2]
+        other = COMPARABLE.get(name.split()[0])
+        if other in medians:
+            note = f"{note}; {medians[name] / medians[other]:.3g} of {other}".lstrip("; ")
+        rows.append((name, medians[name], note))
+    print_table(
+        f"Trim, median of {args.rounds} interleaved rounds of {args.calls} calls each",
+        rows,
+        baseline=baseline,
+    )
+    write_record(args.json, "trim", args.rounds, rows, baseline, calls_per_round=args.calls)
 
 
 if __name__ == "__main__":
