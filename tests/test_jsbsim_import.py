@@ -24,7 +24,8 @@ FORCES = ("forces/fbx-aero-lbs", "forces/fby-aero-lbs", "forces/fbz-aero-lbs",
           "moments/l-aero-lbsft", "moments/m-aero-lbsft", "moments/n-aero-lbsft")  # fmt: skip
 COMPARED = ("aero/qbar-psf", "velocities/mach", "aero/alpha-deg", "aero/beta-deg", "aero/bi2vel", "aero/ci2vel",
             "aero/h_b-mac-ft", "aero/qbar-area", "aero/cl-squared", "fcs/elevator-pos-rad",
-            "fcs/rudder-pos-rad", "fcs/left-aileron-pos-rad", "fcs/flap-pos-deg")  # fmt: skip
+            "fcs/rudder-pos-rad", "fcs/left-aileron-pos-rad", "fcs/flap-pos-deg", "velocities/vc-kts",
+            "velocities/vc-fps", "velocities/vg-fps", "aero/Re")  # fmt: skip
 SPEEDS = {"c172x": (150.0, 250.0), "737": (300.0, 750.0), "B747": (300.0, 800.0)}  # u, ft/s
 
 
@@ -274,3 +275,17 @@ def test_cli_jsbsim_root_flag(tmp_path):
             cwd=tmp_path, capture_output=True, text=True, timeout=300,
         )  # fmt: skip
         assert ok.returncode == 0, ok.stderr
+
+
+@needs_jsbsim
+def test_calibrated_airspeed_matches_jsbsim_sub_and_supersonic():
+    """velocities/vc-kts through the pitot formulas on both sides of Mach 1 (the fixed-point
+    iterations of the supersonic branch included), against JSBSim's at the same state."""
+    from ocp.jsbsim.properties import KTSTOFPS, calibrated_airspeed
+
+    fdm = _fdm("f15")
+    for mach, altitude_ft in ((0.3, 2000.0), (0.95, 20000.0), (1.2, 30000.0), (2.0, 45000.0)):
+        fdm["ic/mach"], fdm["ic/h-sl-ft"] = mach, altitude_ft
+        fdm.run_ic()
+        ours = float(calibrated_airspeed(fdm["atmosphere/P-psf"], fdm["velocities/mach"])) / KTSTOFPS
+        assert ours == pytest.approx(fdm["velocities/vc-kts"], rel=1e-12), (mach, altitude_ft)

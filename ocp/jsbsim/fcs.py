@@ -11,13 +11,17 @@ the default), which is also what JSBSim computes on its first frame: ``actuator`
 and hysteresis have no effect; deadband, bias and clipto apply), ``kinematic`` (the commanded
 detent position), ``lag_filter`` (gain 1), ``lead_lag_filter`` (C2/C4), ``second_order_filter``
 (C3/C6), ``washout_filter`` (0), ``sensor`` without noise, drift or quantization (input plus bias).
-An ``integrator`` or ``pid`` has no steady state unless its input is identically zero (an engaged
-autopilot): then it stays at 0, otherwise it is a ModelError. With ``fcs_dynamics="error"`` every
+An ``integrator`` or ``pid`` integrates only while its ``trigger`` is zero (JSBSim's anti-windup):
+with the trigger nonzero, or nothing to integrate, its integral stays at its reset value 0 and the
+proportional path remains; while it integrates a nonzero input it has no steady state (a
+ModelError, or NaN where a state-dependent trigger lets it integrate). With ``fcs_dynamics="error"`` every
 dynamic component that the forces need is a ModelError. Components of other types are a ModelError
 when (and only when) the forces depend on them; each error names the element, file and line.
 """
 
 from __future__ import annotations
+
+import math
 
 import casadi as ca
 
@@ -228,14 +232,39 @@ def _steady(node: Node, resolver: Resolver, mode: str):
             if node.find(unsupported) is not None:
                 raise node.find(unsupported).error(f"sensor <{unsupported}> is not supported")
         return _one_input(node, resolver) + _param(node.find("bias"), resolver, 0.0)
-    # integrator, pid: steady only when the input is identically zero
+    return _pid_steady(node, resolver)
+
+
+def _pid_steady(node: Node, resolver: Resolver):
+    """A ``pid`` (or an ``integrator``, JSBSim's pid with ki = c1) for a constant input, from a
+    reset (``run_ic``: the integral 0). JSBSim integrates only while the ``trigger`` property is
+    zero; otherwise the integral holds its value, 0, and the output is the proportional path (the
+    derivative of a constant input is 0, or ``pvdot`` where given). While it integrates a nonzero
+    input there is no steady state: a ModelError when that is so everywhere, NaN (the state
+    derivative then says so) where a state-dependent trigger lets it integrate."""
+    tag = node.tag
     x = _one_input(node, resolver)
-    if constant(x) != 0.0:
+    ki = _param(node.find("c1" if tag == "integrator" else "ki"), resolver, 0.0)
+    kp = 0.0 if tag == "integrator" else _param(node.find("kp"), resolver, 0.0)
+    kd = 0.0 if tag == "integrator" else _param(node.find("kd"), resolver, 0.0)
+    pvdot = node.find("pvdot")
+    rate = resolver.value(pvdot.text, pvdot) if pvdot is not None else 0.0
+    standard = node.attrib.get("type") == "standard"
+    frozen = kp * (x + kd * rate) if standard else kp * x + kd * rate
+    if constant(ki) == 0.0 or constant(x) == 0.0:
+        return frozen  # nothing is integrated (the trigger is not read: it may read the output)
+    trigger_node = node.find("trigger")
+    trigger = resolver.value(trigger_node.text, trigger_node) if trigger_node is not None else 0.0
+    held = constant(trigger)
+    if held is not None and abs(held) >= 1e-6:
+        return frozen  # the integral is held at 0
+    if held is not None:
         raise node.error(
             f"<{tag}> integrates its input, which is not zero here: it has no steady state; "
             "disengage the loop (set the property that switches it off) or remove the component"
         )
-    return 0.0
+    integrating = ca.fabs(trigger) < 1e-6
+    return ca.if_else(ca.logic_and(integrating, ki * x != 0), math.nan, frozen)
 
 
 def _builder(node: Node, mode: str):
@@ -276,11 +305,14 @@ def _register_component(comp: Node, resolver: Resolver, mode: str):
     targets += [normalize(out.text) for out in comp.findall("output")]
     build = _builder(comp, mode)
     cache = {}
+    order = len(resolver.component_order)  # JSBSim runs the components in the order they load
+    resolver.component_order.append(comp)
 
     def shared(resolver, build=build):  # one translation for all the component's outputs
         if "value" not in cache:
-            cache["value"] = build(resolver)
+            with resolver.building(order):
+                cache["value"] = build(resolver)
         return cache["value"]
 
     for target in dict.fromkeys(targets):
-        resolver.define(target, shared, comp, f"<{comp.tag} name='{name}'>")
+        resolver.define(target, shared, comp, f"<{comp.tag} name='{name}'>", order)

@@ -24,6 +24,9 @@ KTSTOFPS = 1852.0 / (3600 * 0.3048)
 # JSBSim's standard-day sea-level density (FGAtmosphere): p / (R T), R from R* and the molar mass
 _RENG = 8.31432 / 28.9645e-3 / (0.3048**2 * 1.8)  # ft^2/(s^2 R)
 STD_SL_DENSITY = 2116.228 / (_RENG * 518.67)  # slug/ft^3
+STD_SL_PRESSURE = 2116.228  # psf
+STD_SL_SOUND_SPEED = math.sqrt(1.4 * _RENG * 518.67)  # ft/s
+SUTHERLAND_BETA, SUTHERLAND_CONSTANT = 2.269690e-08, 198.72  # slug/(s ft R^0.5), R (FGAtmosphere)
 
 #: surfaces whose position JSBSim's FCS publishes in rad, deg, norm and magnitude
 SURFACES = ("elevator", "left-aileron", "right-aileron", "rudder", "flap", "speedbrake", "spoiler")
@@ -43,6 +46,7 @@ class Definition:
     build: Callable
     node: Node
     what: str
+    order: int | None = None  # a flight-control component's place in JSBSim's execution order
 
 
 class Resolver:
@@ -54,15 +58,52 @@ class Resolver:
         self.definitions: dict[str, Definition] = {}
         self.conflicts: dict[str, list[Definition]] = {}
         self.cache: dict[str, object] = {}
-        self._active: list[str] = []
+        self._active: list = []
+        self._reading: list[int | None] = []  # the order of the component being built, innermost last
+        self.component_order: list = []  # the flight-control components, in JSBSim's order of execution
         self.tables: list = []  # every <table> translated, in order (for the data envelope)
 
-    def define(self, name: str, build: Callable, node: Node, what: str):
+    def define(self, name: str, build: Callable, node: Node, what: str, order: int | None = None):
+        """``name`` is written by ``build``; a flight-control component gives its ``order`` of
+        execution, which decides what each reader of a property written by several components sees."""
         name = normalize(name)
+        definition = Definition(build, node, what, order)
         if name in self.definitions:
-            self.conflicts.setdefault(name, [self.definitions[name]]).append(Definition(build, node, what))
+            self.conflicts.setdefault(name, [self.definitions[name]]).append(definition)
             return
-        self.definitions[name] = Definition(build, node, what)
+        self.definitions[name] = definition
+
+    def building(self, order: int | None):
+        """Context of the component of ``order`` being built (its reads are in its place in the frame)."""
+        resolver = self
+
+        class _Building:
+            def __enter__(self):
+                resolver._reading.append(order)
+
+            def __exit__(self, *exc):
+                resolver._reading.pop()
+
+        return _Building()
+
+    def _writer(self, name: str, node: Node) -> int:
+        """Which of the components writing ``name`` a reader sees: in JSBSim's frame, the last one
+        executed before the reader; before all of them (or outside the flight controls: forces,
+        engines), the last one, as the previous frame left it (the same value in a steady state)."""
+        writers = self.conflicts[name]
+        if any(d.order is None for d in writers):
+            listed = "; ".join(f"{d.what} at {d.node.where()}" for d in writers)
+            raise node.error(
+                f"property '{name}' is written by several definitions ({listed}) that are not all "
+                "flight-control components; which value a reader sees is not defined"
+            )
+        reader = self._reading[-1] if self._reading else None
+        earlier = [k for k, d in enumerate(writers) if reader is not None and d.order < reader]
+        return (
+            max(earlier, key=lambda k: writers[k].order)
+            if earlier
+            else max(range(len(writers)), key=lambda k: writers[k].order)
+        )
 
     def defines(self, name: str) -> bool:
         name = normalize(name)
@@ -81,27 +122,33 @@ class Resolver:
 
     def get(self, name: str, node: Node):
         name = normalize(name)
-        if name in self.cache:
-            return self.cache[name]
-        if name in self._active:
-            loop = " -> ".join([*self._active[self._active.index(name) :], name])
+        key = name
+        if name in self.conflicts and name not in self.base:
+            key = (name, self._writer(name, node))
+        if key in self.cache:
+            return self.cache[key]
+        if key in self._active:
+            names = [k if isinstance(k, str) else k[0] for k in self._active[self._active.index(key) :]]
+            loop = " -> ".join([*names, name])
             raise node.error(f"property '{name}' depends on itself ({loop}); such loops are not supported")
-        self._active.append(name)
+        self._active.append(key)
         try:
-            result = self._build(name, node)
+            if isinstance(key, tuple):
+                result = self.conflicts[name][key[1]].build(self)
+            else:
+                result = self._build(name, node)
         finally:
             self._active.pop()
-        self.cache[name] = result
+        self.cache[key] = result
         return result
 
     def _build(self, name: str, node: Node):
-        if name in self.conflicts or (name in self.base and name in self.definitions):
+        if name in self.base and name in self.definitions:
             writers = self.conflicts.get(name, [self.definitions.get(name)])
             listed = "; ".join(f"{d.what} at {d.node.where()}" for d in writers if d is not None)
-            also = " and the flight state or a control" if name in self.base else ""
             raise node.error(
-                f"property '{name}' is written by several components ({listed}){also}; the value "
-                "then depends on the order of execution within a frame, which is not translated"
+                f"property '{name}' is written by a component ({listed}) and is also the flight state "
+                "or a control; which value a reader sees is not defined"
             )
         if name in self.base:
             return self.base[name]
@@ -166,6 +213,38 @@ class AirData:
     temperature: object
 
 
+def pitot_total_pressure(pressure, mach):
+    """FGAuxiliary's pitot total pressure: isentropic below Mach 1, Rayleigh's pitot formula above."""
+    gamma = 1.4
+    a, b = (gamma - 1) / 2, gamma / (gamma - 1)
+    c, d = 2 * b, 1 / (gamma - 1)
+    coeff = (0.5 * (gamma + 1)) ** b * ((gamma + 1) / (gamma - 1)) ** d
+    subsonic = pressure * (1 + a * mach**2) ** b
+    supersonic = pressure * coeff * ca.fmax(mach, 1.0) ** c / ca.fmax(c * mach**2 - 1, 1e-9) ** d
+    return ca.if_else(mach < 1, subsonic, supersonic)
+
+
+def mach_from_impact_pressure(qc, pressure):
+    """FGAuxiliary's Mach number from the impact pressure ``qc`` (AFFTC-TIH-99-01, eq. 4.12,
+    and above Mach 1 the ten fixed-point steps of eq. 4.17 that JSBSim takes)."""
+    gamma = 1.4
+    a, b = 2 / (gamma - 1), (gamma - 1) / gamma
+    c, d = 2 / b, 1 / (gamma - 1)
+    coeff = (0.5 * (gamma + 1)) ** (-0.25 * c) * (0.5 * (gamma + 1) / gamma) ** (-0.5 * d)
+    A = qc / pressure + 1
+    subsonic = ca.sqrt(a * (A**b - 1.0))
+    M = ca.fmax(subsonic, 1.0)
+    for _ in range(10):
+        M = coeff * ca.sqrt(A * (1 - 1.0 / (c * M * M)) ** d)
+    return ca.if_else(subsonic > 1.0, M, subsonic)
+
+
+def calibrated_airspeed(pressure, mach):
+    """FGAuxiliary's calibrated airspeed (ft/s): the sea-level speed of the same impact pressure."""
+    qc = pitot_total_pressure(pressure, mach) - pressure
+    return STD_SL_SOUND_SPEED * mach_from_impact_pressure(qc, STD_SL_PRESSURE)
+
+
 def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
     """The state-derived properties JSBSim publishes; ``metrics`` holds ``wingarea`` (ft^2),
     ``wingspan`` and ``chord`` (ft), ``incidence`` (rad) and the ``metrics/...`` properties;
@@ -178,17 +257,26 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
     # height of the reference point above the c.g.: minus the down component of the offset
     rx, ry, rz = rp_body_ft
     rp_down = -sth * rx + sphi * cth * ry + cphi * cth * rz
+    mach = s.vt / s.sound_speed
+    vc = calibrated_airspeed(s.pressure, mach)
+    h_dot = u * sth - v * sphi * cth - w * cphi * cth
+    viscosity = SUTHERLAND_BETA * s.temperature**1.5 / (SUTHERLAND_CONSTANT + s.temperature)
     out = {
         "velocities/vt-fps": s.vt,
+        "velocities/vc-fps": vc,
+        "velocities/vc-kts": vc / KTSTOFPS,
+        # no wind: the ground speed is the horizontal part of the airspeed
+        "velocities/vg-fps": ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0)),
+        "aero/Re": s.vt * c / (viscosity / s.rho),
         "velocities/vtrue-kts": s.vt / KTSTOFPS,
-        "velocities/mach": s.vt / s.sound_speed,
+        "velocities/mach": mach,
         "velocities/u-aero-fps": u, "velocities/v-aero-fps": v, "velocities/w-aero-fps": w,
         "velocities/u-fps": u, "velocities/v-fps": v, "velocities/w-fps": w,
         "velocities/p-aero-rad_sec": s.p, "velocities/q-aero-rad_sec": s.q, "velocities/r-aero-rad_sec": s.r,
         "velocities/p-rad_sec": s.p, "velocities/q-rad_sec": s.q, "velocities/r-rad_sec": s.r,
         "velocities/ve-fps": ca.sqrt(2 * qbar / STD_SL_DENSITY),
         "velocities/ve-kts": ca.sqrt(2 * qbar / STD_SL_DENSITY) / KTSTOFPS,
-        "velocities/h-dot-fps": u * sth - v * sphi * cth - w * cphi * cth,
+        "velocities/h-dot-fps": h_dot,
         "aero/alpha-rad": s.alpha, "aero/beta-rad": s.beta,
         "aero/alpha-deg": s.alpha * RADTODEG, "aero/beta-deg": s.beta * RADTODEG,
         "aero/mag-beta-rad": ca.fabs(s.beta), "aero/mag-beta-deg": ca.fabs(s.beta) * RADTODEG,

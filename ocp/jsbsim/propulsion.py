@@ -26,7 +26,7 @@ import numpy as np
 from ocp.jsbsim.files import AircraftFiles, Node, load_section
 from ocp.jsbsim.piston import Piston
 from ocp.jsbsim.propeller import GOVERNOR_GAIN, STOP_RATE, DirectThruster, Propeller
-from ocp.jsbsim.properties import Resolver, normalize
+from ocp.jsbsim.properties import Resolver, normalize, pitot_total_pressure
 from ocp.jsbsim.turbine import Turbine
 from ocp.jsbsim.units import triplet
 
@@ -53,14 +53,8 @@ class EngineInputs:
 
 
 def total_pressure(pressure, mach):
-    """FGAuxiliary's pitot total pressure: isentropic below Mach 1, Rayleigh's pitot formula above."""
-    gamma = 1.4
-    a, b = (gamma - 1) / 2, gamma / (gamma - 1)
-    c, d = 2 * b, 1 / (gamma - 1)
-    coeff = (0.5 * (gamma + 1)) ** b * ((gamma + 1) / (gamma - 1)) ** d
-    subsonic = pressure * (1 + a * mach**2) ** b
-    supersonic = pressure * coeff * ca.fmax(mach, 1.0) ** c / ca.fmax(c * mach**2 - 1, 1e-9) ** d
-    return ca.if_else(mach < 1, subsonic, supersonic)
+    """FGAuxiliary's pitot total pressure (:func:`ocp.jsbsim.properties.pitot_total_pressure`)."""
+    return pitot_total_pressure(pressure, mach)
 
 
 class Engine:
