@@ -29,6 +29,7 @@ class Metrics:
     incidence: float  # rad
     aerorp: tuple  # in, structural frame
     properties: dict  # metrics/... property values
+    eyepoint: tuple = (0.0, 0.0, 0.0)  # in, structural frame
 
     def as_dict(self) -> dict:
         return {"wingarea": self.wingarea, "wingspan": self.wingspan, "chord": self.chord,
@@ -67,7 +68,7 @@ def read_metrics(node: Node) -> Metrics:
     }  # fmt: skip
     for name, (x, y, z) in (("aero-rp", rp), ("eyepoint", eye), ("visualrefpoint", vrp)):
         props.update({f"metrics/{name}-x-in": x, f"metrics/{name}-y-in": y, f"metrics/{name}-z-in": z})
-    return Metrics(S, b, c, incidence, rp, props)
+    return Metrics(S, b, c, incidence, rp, props, eye)
 
 
 def _inertia(node: Node) -> np.ndarray:

@@ -7,8 +7,9 @@ library; JSBSim itself is not used.
 
 States: ocp's wind layout (or quaternion), SI, then one state per engine: the propeller speed
 ``rpm`` (RPM) of a piston engine, the spool speed ``n2`` (%) of a turbine (``rpm_1``, ``n2_2``, ...
-with several engines). Controls: the JSBSim pilot commands that the aerodynamics depend on,
-normalized as ``fcs/*-cmd-norm`` (``elevator``, ``aileron``, ``rudder`` -1..1; ``flaps``,
+with several engines), then one lag state per acceleration the flight controls read
+(:mod:`ocp.jsbsim.accelerations`, e.g. the F-16's ``n_pilot_z``). Controls: the JSBSim pilot
+commands that the aerodynamics depend on, normalized as ``fcs/*-cmd-norm`` (``elevator``, ``aileron``, ``rudder`` -1..1; ``flaps``,
 ``speedbrake``, ``spoiler``, ``gear`` 0..1), and the engine commands ``throttle`` (0..1) and, for a
 piston engine whose mixture no system sets, ``mixture`` (0..1), ganged or per engine
 (``engine_controls="separate"``: ``throttle_1``, ...). With ``propulsion="thrust"`` the engines are
@@ -30,6 +31,7 @@ import casadi as ca
 from ocp.core.errors import InputError
 from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
+from ocp.jsbsim import accelerations
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
 from ocp.jsbsim.envelope import data_envelope, table_nodes
 from ocp.jsbsim.properties import AirData
@@ -103,12 +105,17 @@ class JSBSimAircraft(RigidBodyAircraft):
                  "theta", "psi", "rho", "sound_speed", "pressure", "temperature"]  # fmt: skip
         air = AirData(**{n: ca.SX.sym(n) for n in names})
         symbols = {k: ca.SX.sym(k) for k in COMMANDS}
+        lag = {prop: ca.SX.sym(prop) for prop in accelerations.LAGGED}
         force, moment, _ = self.data.forces(
-            air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg
+            air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg, lag
         )
         both = ca.vertcat(force, moment)
         used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
-        resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg)
+        #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
+        self.lagged = [prop for prop in accelerations.LAGGED if ca.depends_on(both, lag[prop])]
+        self._lag_symbols = {prop: lag[prop] for prop in self.lagged}
+        resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
+                                      self._lag_symbols)  # fmt: skip
         engines = self.engines.engines if self.engines is not None else []
         self.computed_mixture = {e.index for e in engines if self.engines.mixture_is_computed(resolver, e)}
         self._find_envelope(air, symbols)
@@ -118,7 +125,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         """The data envelope (:mod:`ocp.jsbsim.envelope`) from the tables that the forces and the
         engines translate, built once with symbolic inputs."""
         commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
-        _, _, resolver = self.data.forces(air, commands, self.data.mass.cg)
+        _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
         roots = [self.data.aero_node]
         if self.engines is not None:
             names = {
@@ -129,7 +136,7 @@ class JSBSimAircraft(RigidBodyAircraft):
             for e in self.engines.engines:
                 roots.extend(getattr(e.engine, "functions", {}).values())
             commands.update(self.engines.commands({n: ca.SX.sym(n) for n in names}, self.computed_mixture))
-            _, _, resolver = self.data.forces(air, commands, self.data.mass.cg)
+            _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
             v = ca.SX.sym("v", 3)
             env = EngineInputs(uvw=v, pqr=v, pqr_inertial=v, rho=air.rho, pressure=air.pressure,
                                total_pressure=air.pressure, temperature=air.temperature,
@@ -229,7 +236,10 @@ class JSBSimAircraft(RigidBodyAircraft):
         """Aerodynamic force (lbf) and moment about the c.g. (lbf ft), body axes, and the property
         resolver: the translation in JSBSim units, for checks against JSBSim."""
         commands = self._commands(fs.controls)
-        return self.data.forces(air_data(fs), commands, self.cg_structural_in(fs.parameters), overrides)
+        lagged = {prop: fs.extra_states[accelerations.LAGGED[prop][0]] * accelerations.LAGGED[prop][2]
+                  for prop in self.lagged}  # fmt: skip
+        return self.data.forces(air_data(fs), commands, self.cg_structural_in(fs.parameters),
+                                {**lagged, **(overrides or {})})  # fmt: skip
 
     def engine_inputs(self, fs: FlightState) -> EngineInputs:
         """The engines' inputs from a flight state (JSBSim units; the inertial rates are the body
@@ -278,10 +288,8 @@ class JSBSimAircraft(RigidBodyAircraft):
 
     # --- engine states ------------------------------------------------------------------------
     def extra_state_variables(self) -> list[Variable]:
-        if self.engines is None:
-            return []
         out = []
-        for e in self.engines.engines:
+        for e in self.engines.engines if self.engines is not None else []:
             lo, hi, nominal, default, unit, text = self.engines.state_bounds(e)
             out.append(Variable(self.engines.state_name(e), unit, text, lower=lo, upper=hi, nominal=nominal,
                                 default=default))  # fmt: skip
@@ -289,12 +297,27 @@ class JSBSimAircraft(RigidBodyAircraft):
                 lo, hi, nominal, default, unit, text = self.engines.governor_bounds(e)
                 out.append(Variable(self.engines.governor_name(e), unit, text, lower=lo, upper=hi,
                                     nominal=nominal, default=default))  # fmt: skip
+        out += [Variable(**accelerations.state_variable_fields(prop)) for prop in self.lagged]
         return out
 
     def extra_state_derivatives(self, fs: FlightState) -> dict:
-        if self.engines is None:
-            return {}
-        return self._evaluate(fs)[2]["derivatives"]
+        out = dict(self._evaluate(fs)[2]["derivatives"]) if self.engines is not None else {}
+        if self.lagged:
+            force, moment = self.forces_and_moments(fs)
+            mp = self.mass_properties(fs)
+            w = ca.vertcat(fs.p, fs.q, fs.r)
+            pqr_dot = ca.solve(mp.inertia, moment - ca.cross(w, mp.inertia @ w))
+            now = accelerations.values(ca.vertsplit(force / mp.mass), ca.vertsplit(w), ca.vertsplit(pqr_dot),
+                                       self._eye_arm(fs.parameters))  # fmt: skip
+            for prop in self.lagged:
+                name = accelerations.LAGGED[prop][0]
+                out[name] = (now[prop] - fs.extra_states[name]) / accelerations.LAG_TIME_S
+        return out
+
+    def _eye_arm(self, parameters: dict) -> list:
+        """The eye point from the c.g., body axes, m."""
+        eye, cg = self.data.metrics.eyepoint, self.cg_structural_in(parameters)
+        return [(cg[0] - eye[0]) * IN, (eye[1] - cg[1]) * IN, (cg[2] - eye[2]) * IN]
 
     def extra_output_variables(self) -> list[Variable]:
         if self.engines is None:
@@ -312,16 +335,25 @@ class JSBSimAircraft(RigidBodyAircraft):
                                                                                        strict=True)}  # fmt: skip
 
     def steady_model_states(self, state, controls) -> dict:
-        """The engine states at equilibrium for the controls (trim's guess), parameters at their
-        defaults."""
+        """The engine states at equilibrium for the controls and the accelerations the flight
+        controls read at the steady state of ``state`` (trim's guess), parameters at their defaults."""
+        out = {}
+        if self.lagged:
+            V, a, b = state["V"], state["alpha"], state["beta"]
+            uvw = [V * ca.cos(a) * ca.cos(b), V * ca.sin(b), V * ca.sin(a) * ca.cos(b)]
+            pqr = [state["p"], state["q"], state["r"]]
+            force = accelerations.steady_specific_force(uvw, pqr, state["phi"], state["theta"])
+            arm = self._eye_arm(self.parameters.to_dict(self.parameters.to_array({})))
+            now = accelerations.values(force, pqr, [0.0, 0.0, 0.0], arm)
+            out.update({accelerations.LAGGED[prop][0]: now[prop] for prop in self.lagged})
         if self.engines is None:
-            return {}
-        x = ca.vertcat(*[state[n] for n in self.state_names])
+            return out
+        x = ca.vertcat(*[state.get(n, out.get(n)) for n in self.state_names])
         u = ca.vertcat(*[controls[n] for n in self.control_names])
         p = ca.DM(self.parameters.to_array({}))
         fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
         resolver = self.jsbsim_forces(fs)[2]
-        return self.engines.steady_states(resolver, self.engine_inputs(fs))
+        return {**out, **self.engines.steady_states(resolver, self.engine_inputs(fs))}
 
     @property
     def label(self) -> str:
