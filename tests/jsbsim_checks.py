@@ -40,3 +40,58 @@ def jsbsim_trim(aircraft: str, speed_kt: float, altitude_ft: float):
     F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
     down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
     return fdm, -down / fdm["inertia/mass-slugs"] / (9.80665 / FT)
+
+
+_AXES = "".join(
+    f'<axis name="{axis}"> <function name="aero/coefficient/C{axis}"> <product> '
+    f"<property> aero/qbar-area </property> <value> {value} </value> </product> </function> </axis>"
+    for axis, value in (("DRAG", 0.02), ("SIDE", 0.0), ("LIFT", 0.3), ("ROLL", 0.0), ("YAW", 0.0))
+)
+
+
+def small_aircraft_xml(name: str, channel: str, pitch_coefficient: str, fcs_properties: str = "") -> str:
+    """A minimal aircraft file that JSBSim loads (metrics, mass, one contact, constant lift and drag)
+    with the flight-control components ``channel`` and a pitch moment ``qbar S`` times the function
+    body ``pitch_coefficient``: the components reach the forces, so both translate them."""
+    return f"""<?xml version="1.0"?>
+<fdm_config name="{name}" version="2.0" release="ALPHA">
+  <metrics>
+    <wingarea unit="FT2"> 100 </wingarea> <wingspan unit="FT"> 30 </wingspan> <chord unit="FT"> 4 </chord>
+    <location name="AERORP" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+  </metrics>
+  <mass_balance>
+    <ixx> 1000 </ixx> <iyy> 3000 </iyy> <izz> 3500 </izz> <emptywt> 2000 </emptywt>
+    <location name="CG" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
+  </mass_balance>
+  <ground_reactions>
+    <contact type="BOGEY" name="GEAR">
+      <location unit="IN"> <x> 0 </x> <y> 0 </y> <z> -50 </z> </location>
+      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
+      <rolling_friction> 0.02 </rolling_friction>
+      <spring_coeff unit="LBS/FT"> 1000 </spring_coeff> <damping_coeff unit="LBS/FT/SEC"> 100 </damping_coeff>
+    </contact>
+  </ground_reactions>
+  <flight_control name="fcs">
+    {fcs_properties}
+    <channel name="pitch">
+      {channel}
+    </channel>
+  </flight_control>
+  <aerodynamics>
+    {_AXES}
+    <axis name="PITCH">
+      <function name="aero/coefficient/Cm">
+        <product> <property> aero/qbar-area </property> {pitch_coefficient} </product>
+      </function>
+    </axis>
+  </aerodynamics>
+</fdm_config>
+"""
+
+
+def write_small_aircraft(root, name: str, *args, **kwargs):
+    """Write :func:`small_aircraft_xml` as ``root/aircraft/NAME/NAME.xml`` (a JSBSim root folder)."""
+    folder = root / "aircraft" / name
+    folder.mkdir(parents=True)
+    (folder / f"{name}.xml").write_text(small_aircraft_xml(name, *args, **kwargs))
+    return folder / f"{name}.xml"

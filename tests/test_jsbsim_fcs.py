@@ -13,39 +13,13 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from jsbsim_checks import jsbsim, needs_jsbsim
+from jsbsim_checks import jsbsim, needs_jsbsim, write_small_aircraft
 
 import ocp
 from ocp.jsbsim import accelerations, coverage
 from ocp.jsbsim.aircraft import COMMANDS
 
-AXES = "".join(
-    f'<axis name="{axis}"> <function name="aero/coefficient/C{axis}"> <product> '
-    f"<property> aero/qbar-area </property> <value> {value} </value> </product> </function> </axis>"
-    for axis, value in (("DRAG", 0.02), ("SIDE", 0.0), ("LIFT", 0.3), ("ROLL", 0.0), ("YAW", 0.0))
-)
-
-ORDER_XML = f"""<?xml version="1.0"?>
-<fdm_config name="order" version="2.0" release="ALPHA">
-  <metrics>
-    <wingarea unit="FT2"> 100 </wingarea> <wingspan unit="FT"> 30 </wingspan> <chord unit="FT"> 4 </chord>
-    <location name="AERORP" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
-  </metrics>
-  <mass_balance>
-    <ixx> 1000 </ixx> <iyy> 3000 </iyy> <izz> 3500 </izz> <emptywt> 2000 </emptywt>
-    <location name="CG" unit="IN"> <x> 0 </x> <y> 0 </y> <z> 0 </z> </location>
-  </mass_balance>
-  <ground_reactions>
-    <contact type="BOGEY" name="GEAR">
-      <location unit="IN"> <x> 0 </x> <y> 0 </y> <z> -50 </z> </location>
-      <static_friction> 0.8 </static_friction> <dynamic_friction> 0.5 </dynamic_friction>
-      <rolling_friction> 0.02 </rolling_friction>
-      <spring_coeff unit="LBS/FT"> 1000 </spring_coeff> <damping_coeff unit="LBS/FT/SEC"> 100 </damping_coeff>
-    </contact>
-  </ground_reactions>
-  <flight_control name="fcs">
-    <property value="1"> fcs/hold </property>
-    <channel name="pitch">
+ORDER_CHANNEL = """
       <summer name="fcs/before"> <input> fcs/x </input> </summer>
       <pure_gain name="fcs/first"> <input> fcs/elevator-cmd-norm </input> <gain> 2 </gain> <output> fcs/x </output> </pure_gain>
       <summer name="fcs/between"> <input> fcs/x </input> </summer>
@@ -55,23 +29,11 @@ ORDER_XML = f"""<?xml version="1.0"?>
         <input> fcs/aileron-cmd-norm </input>
         <kp> 0.5 </kp> <ki> 2 </ki> <kd> 0 </kd>
       </pid>
-    </channel>
-  </flight_control>
-  <aerodynamics>
-    {AXES}
-    <axis name="PITCH">
-      <function name="aero/coefficient/Cm">
-        <product> <property> aero/qbar-area </property>
-          <sum> <property> fcs/before </property>
-                <product> <value> 10 </value> <property> fcs/between </property> </product>
-                <product> <value> 100 </value> <property> fcs/x </property> </product>
-                <product> <value> 1000 </value> <property> fcs/held </property> </product> </sum>
-        </product>
-      </function>
-    </axis>
-  </aerodynamics>
-</fdm_config>
 """
+ORDER_PITCH = """<sum> <property> fcs/before </property>
+      <product> <value> 10 </value> <property> fcs/between </property> </product>
+      <product> <value> 100 </value> <property> fcs/x </property> </product>
+      <product> <value> 1000 </value> <property> fcs/held </property> </product> </sum>"""
 
 
 @needs_jsbsim
@@ -79,9 +41,9 @@ def test_several_writers_and_a_held_pid_read_as_in_jsbsim(tmp_path):
     """``fcs/x`` is written by two components: the summer between them sees the first's value, the
     one before them and the aerodynamics the second's (the previous frame's, in JSBSim). The PID's
     trigger is 1, so JSBSim holds its integral at 0 and only the proportional path acts."""
-    folder = tmp_path / "aircraft" / "order"
-    folder.mkdir(parents=True)
-    (folder / "order.xml").write_text(ORDER_XML)
+    write_small_aircraft(
+        tmp_path, "order", ORDER_CHANNEL, ORDER_PITCH, '<property value="1"> fcs/hold </property>'
+    )
     model = ocp.load_model("jsbsim", aircraft="order", jsbsim_root=str(tmp_path))
     with coverage.quiet_jsbsim_output():
         fdm = jsbsim.FGFDMExec(str(tmp_path))
