@@ -119,9 +119,11 @@ class JSBSimData:
         nodes = self.sections.get(tag, [])
         return load_section(nodes[0], self.files) if nodes else None
 
-    def resolver(self, air: AirData, commands: dict, cg_in, overrides: dict | None = None) -> Resolver:
+    def resolver(self, air: AirData, commands: dict, cg_in, overrides: dict | None = None,
+                 fcs_values: dict | None = None) -> Resolver:  # fmt: skip
         """A property resolver for one flight state; ``commands`` maps JSBSim command properties to
-        values, ``cg_in`` is the c.g. (structural frame, in), ``overrides`` replaces properties."""
+        values, ``cg_in`` is the c.g. (structural frame, in), ``overrides`` replaces properties,
+        ``fcs_values`` gives the flight-control states (``fcs_dynamics="states"``)."""
         rp = self.rp_body_ft(cg_in)
         base = state_properties(air, self.metrics.as_dict(), rp)
         base.update({
@@ -131,6 +133,7 @@ class JSBSimData:
         base.update(commands)
         base.update(overrides or {})
         resolver = Resolver(base, {**FCS_DEFAULTS, **self.airborne})
+        resolver.fcs_values = fcs_values
         for system in self.systems:
             register_system(system, resolver, self.fcs_dynamics)
         if self.engines is not None:
@@ -147,9 +150,10 @@ class JSBSimData:
         rp = self.metrics.aerorp
         return [(cg_in[0] - rp[0]) / 12.0, (rp[1] - cg_in[1]) / 12.0, (cg_in[2] - rp[2]) / 12.0]
 
-    def forces(self, air: AirData, commands: dict, cg_in, overrides: dict | None = None):
+    def forces(self, air: AirData, commands: dict, cg_in, overrides: dict | None = None,
+               fcs_values: dict | None = None):  # fmt: skip
         """(aerodynamic force lbf, moment about the c.g. lbf ft, resolver), body axes."""
-        resolver = self.resolver(air, commands, cg_in, overrides)
+        resolver = self.resolver(air, commands, cg_in, overrides, fcs_values)
         force, moment = self.aero.forces_and_moments(self.rp_body_ft(cg_in))
         return force, moment, resolver
 

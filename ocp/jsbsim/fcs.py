@@ -25,6 +25,7 @@ import math
 
 import casadi as ca
 
+from ocp.jsbsim.fcs_inputs import component_property, inputs, one_input, parameter
 from ocp.jsbsim.files import Node
 from ocp.jsbsim.functions import constant, if_else, translate
 from ocp.jsbsim.properties import Resolver, normalize
@@ -38,20 +39,6 @@ OTHER = ("accelerometer", "gyro", "magnetometer", "waypoint_heading", "waypoint_
 _COMPONENT_CHILDREN_IGNORED = ("description",)
 
 
-def component_property(name: str) -> str:
-    """The property a component named ``name`` writes (JSBSim's FGFCSComponent::bind)."""
-    if "/" in name:
-        return normalize(name)
-    return "fcs/" + "".join("-" if ch.isspace() else ch.lower() for ch in name)
-
-
-def _param(node: Node | None, resolver: Resolver, default: float):
-    """A number or a property reference (FGParameterValue); ``default`` when the element is absent."""
-    if node is None:
-        return default
-    return resolver.value(node.text, node)
-
-
 def _clip(node: Node, resolver: Resolver, x):
     clip = node.find("clipto")
     if clip is None:
@@ -61,18 +48,7 @@ def _clip(node: Node, resolver: Resolver, x):
         return x  # JSBSim ignores an incomplete <clipto>
     if clip.attrib.get("type") == "cyclic":
         raise clip.error("cyclic clipping is not supported")
-    return ca.fmin(ca.fmax(x, _param(lo, resolver, 0.0)), _param(hi, resolver, 0.0))
-
-
-def _inputs(node: Node, resolver: Resolver) -> list:
-    return [resolver.value(inp.text, inp) for inp in node.findall("input")]
-
-
-def _one_input(node: Node, resolver: Resolver):
-    inputs = node.findall("input")
-    if len(inputs) != 1:
-        raise node.error(f"<{node.tag}> takes one <input>, found {len(inputs)}")
-    return resolver.value(inputs[0].text, inputs[0])
+    return ca.fmin(ca.fmax(x, parameter(lo, resolver, 0.0)), parameter(hi, resolver, 0.0))
 
 
 def _condition(node: Node, resolver: Resolver):
@@ -145,7 +121,7 @@ def _switch(node: Node, resolver: Resolver):
 
 
 def _aerosurface_scale(node: Node, resolver: Resolver):
-    x = _one_input(node, resolver)
+    x = one_input(node, resolver)
     domain, rng = node.find("domain"), node.find("range")
     if rng is None or rng.find("min") is None or rng.find("max") is None:
         raise node.error("an aerosurface_scale needs <range> with <min> and <max>")
@@ -163,20 +139,20 @@ def _aerosurface_scale(node: Node, resolver: Resolver):
         y = ca.if_else(x >= 0, pos, neg)
     else:
         y = out_min + (x - in_min) / (in_max - in_min) * (out_max - out_min)
-    return y * _param(node.find("gain"), resolver, 1.0)
+    return y * parameter(node.find("gain"), resolver, 1.0)
 
 
 def _static(node: Node, resolver: Resolver):
     tag = node.tag
     if tag == "summer":
-        total = sum(_inputs(node, resolver), 0.0)
+        total = sum(inputs(node, resolver), 0.0)
         bias = node.find("bias")
         return total + (bias.number() if bias is not None else 0.0)
     if tag == "pure_gain":
-        return _param(node.find("gain"), resolver, 1.0) * _one_input(node, resolver)
+        return parameter(node.find("gain"), resolver, 1.0) * one_input(node, resolver)
     if tag == "scheduled_gain":
         table = Table(node.require("table")).expression(lambda text, n: resolver.value(text, n))
-        return _param(node.find("gain"), resolver, 1.0) * table * _one_input(node, resolver)
+        return parameter(node.find("gain"), resolver, 1.0) * table * one_input(node, resolver)
     if tag == "aerosurface_scale":
         return _aerosurface_scale(node, resolver)
     if tag == "switch":
@@ -184,54 +160,59 @@ def _static(node: Node, resolver: Resolver):
     if tag == "fcs_function":
         return translate(node.require("function"), resolver)
     if tag == "deadband":
-        x = _one_input(node, resolver)
-        half = 0.5 * _param(node.find("width"), resolver, 0.0)
+        x = one_input(node, resolver)
+        half = 0.5 * parameter(node.find("width"), resolver, 0.0)
         y = ca.if_else(x < -half, x + half, ca.if_else(x > half, x - half, 0.0))
-        return y * _param(node.find("gain"), resolver, 1.0)
+        return y * parameter(node.find("gain"), resolver, 1.0)
     raise node.error("internal: not a static component")
 
 
 def _filter_constant(node: Node, resolver: Resolver, name: str, default: float):
-    return _param(node.find(name), resolver, default)
+    return parameter(node.find(name), resolver, default)
 
 
 def _steady(node: Node, resolver: Resolver, mode: str):
     tag = node.tag
-    if mode != "steady":
+    if mode == "states":
+        from ocp.jsbsim import fcs_states
+
+        if tag in fcs_states.DYNAMIC:
+            return fcs_states.translate(node, resolver)
+    elif mode != "steady":
         raise node.error(
             f"the dynamic component <{tag}> is not translated (fcs_dynamics='error'); with "
-            "fcs_dynamics='steady' it enters at its steady state"
+            "fcs_dynamics='steady' it enters at its steady state, with 'states' as states"
         )
     if tag == "actuator":
-        x = _one_input(node, resolver)
-        width = _param(node.find("deadband_width"), resolver, 0.0)
+        x = one_input(node, resolver)
+        width = parameter(node.find("deadband_width"), resolver, 0.0)
         if constant(width) != 0.0:
             half = 0.5 * width
             x = ca.if_else(x < -half, x + half, ca.if_else(x > half, x - half, 0.0))
-        return x + _param(node.find("bias"), resolver, 0.0)
+        return x + parameter(node.find("bias"), resolver, 0.0)
     if tag == "kinematic":
         detents = [s.require("position").number() for s in node.require("traverse").findall("setting")]
         if len(detents) < 2:
             raise node.error("a kinematic component needs at least two <setting> elements")
-        x = _one_input(node, resolver)
+        x = one_input(node, resolver)
         if node.find("noscale") is None:
             x = x * detents[-1]
         return ca.fmin(ca.fmax(x, detents[0]), detents[-1])
     if tag == "lag_filter":
-        return _one_input(node, resolver)
+        return one_input(node, resolver)
     if tag == "washout_filter":
-        return 0.0 * _one_input(node, resolver)
+        return 0.0 * one_input(node, resolver)
     if tag == "lead_lag_filter":
         c2, c4 = (_filter_constant(node, resolver, k, 0.0) for k in ("c2", "c4"))
-        return c2 / c4 * _one_input(node, resolver)
+        return c2 / c4 * one_input(node, resolver)
     if tag == "second_order_filter":
         c3, c6 = (_filter_constant(node, resolver, k, 0.0) for k in ("c3", "c6"))
-        return c3 / c6 * _one_input(node, resolver)
+        return c3 / c6 * one_input(node, resolver)
     if tag == "sensor":
         for unsupported in ("noise", "drift_rate", "quantization", "gain"):
             if node.find(unsupported) is not None:
                 raise node.find(unsupported).error(f"sensor <{unsupported}> is not supported")
-        return _one_input(node, resolver) + _param(node.find("bias"), resolver, 0.0)
+        return one_input(node, resolver) + parameter(node.find("bias"), resolver, 0.0)
     return _pid_steady(node, resolver)
 
 
@@ -243,10 +224,10 @@ def _pid_steady(node: Node, resolver: Resolver):
     input there is no steady state: a ModelError when that is so everywhere, NaN (the state
     derivative then says so) where a state-dependent trigger lets it integrate."""
     tag = node.tag
-    x = _one_input(node, resolver)
-    ki = _param(node.find("c1" if tag == "integrator" else "ki"), resolver, 0.0)
-    kp = 0.0 if tag == "integrator" else _param(node.find("kp"), resolver, 0.0)
-    kd = 0.0 if tag == "integrator" else _param(node.find("kd"), resolver, 0.0)
+    x = one_input(node, resolver)
+    ki = parameter(node.find("c1" if tag == "integrator" else "ki"), resolver, 0.0)
+    kp = 0.0 if tag == "integrator" else parameter(node.find("kp"), resolver, 0.0)
+    kd = 0.0 if tag == "integrator" else parameter(node.find("kd"), resolver, 0.0)
     pvdot = node.find("pvdot")
     rate = resolver.value(pvdot.text, pvdot) if pvdot is not None else 0.0
     standard = node.attrib.get("type") == "standard"

@@ -19,6 +19,8 @@ gives them). Atmosphere: ocp's ISA 1976 with the altitude taken as geometric (as
 scope: ground reactions (the aircraft is airborne, weight-on-wheels 0), the Earth's rotation and
 oblate gravity (flat Earth, g0), fuel burn. Data envelope: the breakpoint ranges of the tables the
 forces use (:mod:`ocp.jsbsim.envelope`), as the states' and outputs' ``valid_lower``/``valid_upper``.
+With ``fcs_dynamics="states"`` the dynamic flight-control components the forces reach are states
+too (:mod:`ocp.jsbsim.fcs_states`).
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ from ocp.physics.aircraft import FlightState, MassProperties, RigidBodyAircraft
 from ocp.physics.atmosphere import AirState, isa
 from ocp.physics.rigid_body import inertia_tensor
 
-FCS_DYNAMICS = ("steady", "error")
+FCS_DYNAMICS = ("steady", "states", "error")
 PROPULSION = ("engines", "thrust")
 
 
@@ -106,10 +108,12 @@ class JSBSimAircraft(RigidBodyAircraft):
         air = AirData(**{n: ca.SX.sym(n) for n in names})
         symbols = {k: ca.SX.sym(k) for k in COMMANDS}
         lag = {prop: ca.SX.sym(prop) for prop in accelerations.LAGGED}
-        force, moment, _ = self.data.forces(
+        force, moment, found = self.data.forces(
             air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg, lag
         )
-        both = ca.vertcat(force, moment)
+        self.fcs_declared = dict(found.fcs_declared)  # fcs_dynamics="states": the states the forces reach
+        # with fcs_dynamics="states" a command may act through a flight-control state's rate only
+        both = ca.vertcat(force, moment, *found.fcs_rates.values())
         used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
         self.lagged = [prop for prop in accelerations.LAGGED if ca.depends_on(both, lag[prop])]
@@ -143,6 +147,8 @@ class JSBSimAircraft(RigidBodyAircraft):
                                sound_speed=air.sound_speed, cg_in=list(self.data.mass.cg))  # fmt: skip
             states = {n: ca.SX.sym(n) for e in self.engines.engines for n in self.engines.state_names(e)}
             self.engines.evaluate(resolver, env, states)
+            for name, declared in resolver.fcs_declared.items():  # states the engines reach too
+                self.fcs_declared.setdefault(name, declared)
         m = self.data.metrics
         self.envelope_bounds = data_envelope(resolver.tables, table_nodes(*roots), m.incidence, m.wingspan)
         self.envelope = {name: (b.lower, b.upper) for name, b in self.envelope_bounds.items()}
@@ -238,8 +244,9 @@ class JSBSimAircraft(RigidBodyAircraft):
         commands = self._commands(fs.controls)
         lagged = {prop: fs.extra_states[accelerations.LAGGED[prop][0]] * accelerations.LAGGED[prop][2]
                   for prop in self.lagged}  # fmt: skip
+        fcs = {name: fs.extra_states[name] for name in self.fcs_declared} if self.fcs_declared else None
         return self.data.forces(air_data(fs), commands, self.cg_structural_in(fs.parameters),
-                                {**lagged, **(overrides or {})})  # fmt: skip
+                                {**lagged, **(overrides or {})}, fcs)  # fmt: skip
 
     def engine_inputs(self, fs: FlightState) -> EngineInputs:
         """The engines' inputs from a flight state (JSBSim units; the inertial rates are the body
@@ -265,11 +272,11 @@ class JSBSimAircraft(RigidBodyAircraft):
             return self._cache[1]
         force_lbf, moment_lbfft, resolver = self.jsbsim_forces(fs)
         prop = self.jsbsim_propulsion(fs, resolver) if self.engines is not None else None
-        self._cache = (fs, (force_lbf, moment_lbfft, prop))
+        self._cache = (fs, (force_lbf, moment_lbfft, prop, resolver))
         return self._cache[1]
 
     def forces_and_moments(self, fs: FlightState):
-        force_lbf, moment_lbfft, prop = self._evaluate(fs)
+        force_lbf, moment_lbfft, prop, _ = self._evaluate(fs)
         if prop is not None:
             force_lbf = force_lbf + prop["force"]
             moment_lbfft = moment_lbfft + prop["moment"]
@@ -298,6 +305,8 @@ class JSBSimAircraft(RigidBodyAircraft):
                 out.append(Variable(self.engines.governor_name(e), unit, text, lower=lo, upper=hi,
                                     nominal=nominal, default=default))  # fmt: skip
         out += [Variable(**accelerations.state_variable_fields(prop)) for prop in self.lagged]
+        out += [Variable(name, "-", description, nominal=nominal, default=0.0)
+                for name, (description, nominal) in self.fcs_declared.items()]  # fmt: skip
         return out
 
     def extra_state_derivatives(self, fs: FlightState) -> dict:
@@ -312,6 +321,9 @@ class JSBSimAircraft(RigidBodyAircraft):
             for prop in self.lagged:
                 name = accelerations.LAGGED[prop][0]
                 out[name] = (now[prop] - fs.extra_states[name]) / accelerations.LAG_TIME_S
+        if self.fcs_declared:
+            rates = self._evaluate(fs)[3].fcs_rates
+            out.update({name: rates[name] for name in self.fcs_declared})
         return out
 
     def _eye_arm(self, parameters: dict) -> list:
@@ -346,6 +358,8 @@ class JSBSimAircraft(RigidBodyAircraft):
             arm = self._eye_arm(self.parameters.to_dict(self.parameters.to_array({})))
             now = accelerations.values(force, pqr, [0.0, 0.0, 0.0], arm)
             out.update({accelerations.LAGGED[prop][0]: now[prop] for prop in self.lagged})
+        if self.fcs_declared:
+            out.update(self._steady_fcs_states(state, controls, out))
         if self.engines is None:
             return out
         x = ca.vertcat(*[state.get(n, out.get(n)) for n in self.state_names])
@@ -354,6 +368,21 @@ class JSBSimAircraft(RigidBodyAircraft):
         fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
         resolver = self.jsbsim_forces(fs)[2]
         return {**out, **self.engines.steady_states(resolver, self.engine_inputs(fs))}
+
+    def _steady_fcs_states(self, state, controls, known: dict) -> dict:
+        """The flight-control states at their steady value for the state and controls (each
+        component's steady output for its input, composed through the chain of components)."""
+        names = list(self.fcs_declared)
+        symbols = [state[n] for n in names]
+        x = ca.vertcat(*[known.get(n, state[n]) for n in self.state_names])
+        u = ca.vertcat(*[controls[n] for n in self.control_names])
+        fs, _ = self.flight_state(x, u, ca.DM(self.parameters.to_array({})), 0.0, 0.0)
+        steady = self.jsbsim_forces(fs)[2].fcs_steady
+        expressions = [steady[n] for n in names]
+        values = list(symbols)
+        for _ in names:  # a chain of n components settles in n passes
+            values = ca.substitute(expressions, symbols, values)
+        return dict(zip(names, values, strict=True))
 
     @property
     def label(self) -> str:

@@ -61,6 +61,13 @@ class Resolver:
         self._active: list = []
         self._reading: list[int | None] = []  # the order of the component being built, innermost last
         self.component_order: list = []  # the flight-control components, in JSBSim's order of execution
+        # fcs_dynamics="states" (ocp.jsbsim.fcs_states): the states' values (the model's, or new
+        # symbols while the model finds its states), their declarations, rates and steady values
+        self.fcs_values: dict | None = None
+        self.fcs_declared: dict[str, tuple] = {}
+        self.fcs_rates: dict[str, object] = {}
+        self.fcs_steady: dict[str, object] = {}
+        self.fcs_symbols: dict[str, object] = {}
         self.tables: list = []  # every <table> translated, in order (for the data envelope)
 
     def define(self, name: str, build: Callable, node: Node, what: str, order: int | None = None):
@@ -72,6 +79,15 @@ class Resolver:
             self.conflicts.setdefault(name, [self.definitions[name]]).append(definition)
             return
         self.definitions[name] = definition
+
+    def fcs_state(self, name: str, node: Node, description: str, nominal: float):
+        """The value of the flight-control state ``name`` (declared on first use)."""
+        self.fcs_declared.setdefault(name, (description, nominal))
+        if self.fcs_values is None:
+            return self.fcs_symbols.setdefault(name, ca.SX.sym(name))
+        if name not in self.fcs_values:
+            raise node.error(f"the flight-control state '{name}' was not found when the model was built")
+        return self.fcs_values[name]
 
     def building(self, order: int | None):
         """Context of the component of ``order`` being built (its reads are in its place in the frame)."""
