@@ -270,8 +270,9 @@ def _identify(lam: complex, vec: np.ndarray, lin, scale: np.ndarray, dyn: np.nda
     groups["other"] = max(other, 0.0)
     kind = max(groups, key=groups.get)
     note = "" if oscillatory else "real"
-    if kind == "engine":
-        return Mode("engine", lam, eigenvector, content)
+    if kind == "engine":  # the model's own states: say which one (an engine's, or a lag of a model)
+        dominant = max(extra, key=lambda n: content.get(n, 0.0))
+        return Mode("engine", lam, eigenvector, content, note=f"mostly {dominant}")
     if kind == "height":
         return Mode("height", lam, eigenvector, content)
     if kind == "other":

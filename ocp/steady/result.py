@@ -163,7 +163,8 @@ class TrimPoint:
         system = check_system(units)
         lines = [self.envelope_warning] if self.envelope_warning else []
         lines += [
-            f"{self.model} trim ({self.condition.kind}): {'success' if self.success else 'FAILED'}"
+            f"{self._model.label if self._model is not None else self.model} trim ({self.condition.kind}): "
+            f"{'success' if self.success else 'FAILED'}"
             f" — {self.status} ({self.method}{', compiled' if self.compiled else ''}), "
             f"{self.iterations} iterations, {self.solve_time_s * 1e3:.3g} ms,"
             f" max residual {self.max_residual:.2e}"
