@@ -49,10 +49,12 @@ _AXES = "".join(
 )
 
 
-def small_aircraft_xml(name: str, channel: str, pitch_coefficient: str, fcs_properties: str = "") -> str:
+def small_aircraft_xml(name: str, channel: str, pitch_coefficient: str, fcs_properties: str = "",
+                       functions: str = "") -> str:  # fmt: skip
     """A minimal aircraft file that JSBSim loads (metrics, mass, one contact, constant lift and drag)
     with the flight-control components ``channel`` and a pitch moment ``qbar S`` times the function
-    body ``pitch_coefficient``: the components reach the forces, so both translate them."""
+    body ``pitch_coefficient``: the components reach the forces, so both translate them.
+    ``functions``: ``<function>`` definitions of the aerodynamics section."""
     return f"""<?xml version="1.0"?>
 <fdm_config name="{name}" version="2.0" release="ALPHA">
   <metrics>
@@ -78,6 +80,7 @@ def small_aircraft_xml(name: str, channel: str, pitch_coefficient: str, fcs_prop
     </channel>
   </flight_control>
   <aerodynamics>
+    {functions}
     {_AXES}
     <axis name="PITCH">
       <function name="aero/coefficient/Cm">

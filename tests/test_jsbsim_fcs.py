@@ -23,6 +23,7 @@ ORDER_CHANNEL = """
       <summer name="fcs/before"> <input> fcs/x </input> </summer>
       <pure_gain name="fcs/first"> <input> fcs/elevator-cmd-norm </input> <gain> 2 </gain> <output> fcs/x </output> </pure_gain>
       <summer name="fcs/between"> <input> fcs/x </input> </summer>
+      <summer name="fcs/through-function"> <input> aero/f </input> </summer>
       <pure_gain name="fcs/second"> <input> fcs/elevator-cmd-norm </input> <gain> 3 </gain> <output> fcs/x </output> </pure_gain>
       <pid name="fcs/held">
         <trigger> fcs/hold </trigger>
@@ -33,16 +34,24 @@ ORDER_CHANNEL = """
 ORDER_PITCH = """<sum> <property> fcs/before </property>
       <product> <value> 10 </value> <property> fcs/between </property> </product>
       <product> <value> 100 </value> <property> fcs/x </property> </product>
-      <product> <value> 1000 </value> <property> fcs/held </property> </product> </sum>"""
+      <product> <value> 1000 </value> <property> fcs/held </property> </product>
+      <product> <value> 10000 </value> <property> fcs/through-function </property> </product> </sum>"""
+ORDER_FUNCTIONS = "<function name='aero/f'> <property> fcs/x </property> </function>"
 
 
 @needs_jsbsim
 def test_several_writers_and_a_held_pid_read_as_in_jsbsim(tmp_path):
     """``fcs/x`` is written by two components: the summer between them sees the first's value, the
-    one before them and the aerodynamics the second's (the previous frame's, in JSBSim). The PID's
-    trigger is 1, so JSBSim holds its integral at 0 and only the proportional path acts."""
+    one before them and the aerodynamics the second's (the previous frame's, in JSBSim), and so
+    does an aerodynamic function of it, even when a component between the writers reads it. The
+    PID's trigger is 1, so JSBSim holds its integral at 0 and only the proportional path acts."""
     write_small_aircraft(
-        tmp_path, "order", ORDER_CHANNEL, ORDER_PITCH, '<property value="1"> fcs/hold </property>'
+        tmp_path,
+        "order",
+        ORDER_CHANNEL,
+        ORDER_PITCH,
+        '<property value="1"> fcs/hold </property>',
+        ORDER_FUNCTIONS,
     )
     model = ocp.load_model("jsbsim", aircraft="order", jsbsim_root=str(tmp_path))
     with coverage.quiet_jsbsim_output():
@@ -61,9 +70,10 @@ def test_several_writers_and_a_held_pid_read_as_in_jsbsim(tmp_path):
     fs, _ = model.flight_state(model.states.to_array(x), model.controls.to_array(commands),
                                model.parameters.to_array({}), 0.0, 0.0)  # fmt: skip
     _, moment, resolver = model.jsbsim_forces(fs)
-    for prop in ("fcs/before", "fcs/between", "fcs/x", "fcs/held"):
+    for prop in ("fcs/before", "fcs/between", "fcs/x", "fcs/held", "aero/f", "fcs/through-function"):
         assert float(resolver.get(prop, model.data.document)) == pytest.approx(fdm[prop], abs=1e-12), prop
     assert (fdm["fcs/before"], fdm["fcs/between"], fdm["fcs/held"]) == pytest.approx((0.3, 0.2, 0.1))
+    assert fdm["fcs/through-function"] == pytest.approx(0.3)
     # the pitch moment over qbar S (the two atmospheres' densities differ by 1e-5)
     qbar_area = float(resolver.get("aero/qbar-area", model.data.document))
     assert float(moment[1]) / qbar_area == pytest.approx(

@@ -8,6 +8,8 @@ translated here as its step shrinks), and its 737.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -128,3 +130,59 @@ def test_what_states_cannot_translate_names_the_element():
         ocp.load_model("jsbsim", aircraft="c172x", fcs_dynamics="states")
     with pytest.raises(ModelError, match=r"<trigger> at .*f16\.xml:\d+.*depends on the flight state"):
         ocp.load_model("jsbsim", aircraft="f16", fcs_dynamics="states")
+
+
+@needs_jsbsim
+def test_a_pid_without_input_keeps_its_derivative_term(tmp_path):
+    """A pid whose input is 0 (a disengaged loop) still outputs kd times its ``pvdot`` property, in
+    JSBSim and in both translations."""
+    channel = ("<pid name='fcs/damper'> <input> fcs/zero </input> <kp> 1 </kp> <ki> 1 </ki> <kd> 2 </kd> "
+               "<pvdot> velocities/q-aero-rad_sec </pvdot> </pid>")  # fmt: skip
+    write_small_aircraft(tmp_path, "damper", channel, "<property> fcs/damper </property>",
+                         "<property value='0'> fcs/zero </property>")  # fmt: skip
+    with coverage.quiet_jsbsim_output():
+        fdm = jsbsim.FGFDMExec(str(tmp_path))
+        fdm.set_debug_level(0)
+        assert fdm.load_model("damper")
+        fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/q-rad_sec"] = 150.0, 3000.0, 0.1
+        fdm.run_ic()
+    q = fdm["velocities/q-aero-rad_sec"]
+    assert fdm["fcs/damper"] == pytest.approx(2 * q, rel=1e-12)
+    for mode in ("steady", "states"):
+        model = ocp.load_model("jsbsim", aircraft="damper", jsbsim_root=str(tmp_path), fcs_dynamics=mode)
+        x = model.states.to_array({"V": 77.0, "h": 900.0, "q": q})
+        fs, _ = model.flight_state(x, model.controls.to_array({}), model.parameters.to_array({}), 0.0, 0.0)
+        value = model.jsbsim_forces(fs)[2].get("fcs/damper", model.data.document)
+        assert float(value) == pytest.approx(2 * q, rel=1e-12), mode
+
+
+@needs_jsbsim
+def test_states_the_engines_reach_settle_in_the_trim_guess(tmp_path):
+    """The 737 with a lagged, rate-limited actuator between each throttle command and its engine:
+    those states are found through the engines, the trim's guess settles them (and the spool
+    speeds behind them), and the trim is the one of the steady translation."""
+    root = Path(jsbsim.get_default_root_dir())
+    (tmp_path / "aircraft" / "737").mkdir(parents=True)
+    for folder in ("engine", "systems"):
+        (tmp_path / folder).symlink_to(root / folder)
+    text = (root / "aircraft" / "737" / "737.xml").read_text()
+    actuators = "".join(
+        f"<actuator name='fcs/throttle-act-{i}'> <input> fcs/throttle-cmd-norm[{i}] </input> <lag> 2 </lag> "
+        f"<rate_limit> 0.5 </rate_limit> <output> fcs/throttle-pos-norm[{i}] </output> </actuator>"
+        for i in (0, 1)
+    )
+    at = text.index("</flight_control>")
+    text = text[:at] + f"<channel name='Throttle'> {actuators} </channel>\n" + text[at:]
+    (tmp_path / "aircraft" / "737" / "737.xml").write_text(text)
+    states = ocp.load_model("jsbsim", aircraft="737", jsbsim_root=str(tmp_path), fcs_dynamics="states")
+    assert {"fcs_throttle_act_0", "fcs_throttle_act_0_2", "fcs_throttle_act_1"} <= set(states.state_names)
+    steady = ocp.load_model("jsbsim", aircraft="737", jsbsim_root=str(tmp_path))
+    a = ocp.trim(steady, speed=144.0, altitude=6096.0)
+    b = ocp.trim(states, speed=144.0, altitude=6096.0)
+    assert b.success and b.method == "newton"
+    assert b.controls["throttle"] == pytest.approx(a.controls["throttle"], abs=1e-9)
+    assert b.state["fcs_throttle_act_0_2"] == pytest.approx(a.controls["throttle"], abs=1e-9)
+    assert b.state["n2_1"] == pytest.approx(a.state["n2_1"], rel=1e-9)
+    from ocp.steady.symbolic_trim import guess_function
+
+    guess_function(states, "guess", True)  # the symbolic guess settles states given as expressions

@@ -358,12 +358,17 @@ def main(argv: list[str] | None = None) -> int:
             code = 130
         interrupts.clear()
         table = markdown(rows)
-        print(table)
-        with interrupts.deferred():
-            if args.json:
-                atomic_write_text(args.json, json.dumps(finite_json(rows), indent=1, allow_nan=False) + "\n")
-            if args.markdown:
-                atomic_write_text(args.markdown, table + "\n")
+        try:
+            with interrupts.deferred():  # a second signal waits until the files are whole
+                print(table)
+                if args.json:
+                    atomic_write_text(
+                        args.json, json.dumps(finite_json(rows), indent=1, allow_nan=False) + "\n"
+                    )
+                if args.markdown:
+                    atomic_write_text(args.markdown, table + "\n")
+        except KeyboardInterrupt:
+            code = 130
     return code
 
 

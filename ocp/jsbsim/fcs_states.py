@@ -120,9 +120,10 @@ def _integrating(node: Node, resolver: Resolver, x, c):
     tag = node.tag
     ki = c("c1" if tag == "integrator" else "ki")
     kp, kd = (0.0, 0.0) if tag == "integrator" else (c("kp"), c("kd"))
-    if constant(x) == 0.0:
-        return 0.0  # nothing to integrate or differentiate (a disengaged autopilot loop)
     pvdot = node.find("pvdot")
+    if constant(x) == 0.0:  # nothing to integrate or difference (a disengaged autopilot loop)
+        rate = resolver.value(pvdot.text, pvdot) if pvdot is not None else 0.0
+        return kp * kd * rate if node.attrib.get("type") == "standard" else kd * rate
     trigger_node = node.find("trigger")
     trigger = resolver.value(trigger_node.text, trigger_node) if trigger_node is not None else 0.0
     held = constant(trigger)

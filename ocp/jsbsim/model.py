@@ -362,7 +362,7 @@ class JSBSimAircraft(RigidBodyAircraft):
             out.update(self._steady_fcs_states(state, controls, out))
         if self.engines is None:
             return out
-        x = ca.vertcat(*[state.get(n, out.get(n)) for n in self.state_names])
+        x = ca.vertcat(*[out.get(n, state[n]) for n in self.state_names])  # with the settled states
         u = ca.vertcat(*[controls[n] for n in self.control_names])
         p = ca.DM(self.parameters.to_array({}))
         fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
@@ -373,16 +373,18 @@ class JSBSimAircraft(RigidBodyAircraft):
         """The flight-control states at their steady value for the state and controls (each
         component's steady output for its input, composed through the chain of components)."""
         names = list(self.fcs_declared)
-        symbols = [state[n] for n in names]
-        x = ca.vertcat(*[known.get(n, state[n]) for n in self.state_names])
+        symbols = [ca.SX.sym(n) for n in names]  # the states may come as expressions: substitute symbols
+        values = dict(zip(names, symbols, strict=True))
+        x = ca.vertcat(*[values.get(n, known.get(n, state[n])) for n in self.state_names])
         u = ca.vertcat(*[controls[n] for n in self.control_names])
         fs, _ = self.flight_state(x, u, ca.DM(self.parameters.to_array({})), 0.0, 0.0)
-        steady = self.jsbsim_forces(fs)[2].fcs_steady
+        steady = self._evaluate(fs)[3].fcs_steady  # the engines' components too
         expressions = [steady[n] for n in names]
-        values = list(symbols)
+        settled = list(symbols)
         for _ in names:  # a chain of n components settles in n passes
-            values = ca.substitute(expressions, symbols, values)
-        return dict(zip(names, values, strict=True))
+            settled = ca.substitute(expressions, symbols, settled)
+        settled = ca.substitute(settled, symbols, [state[n] for n in names])
+        return dict(zip(names, settled, strict=True))
 
     @property
     def label(self) -> str:

@@ -169,7 +169,13 @@ class Resolver:
         if name in self.base:
             return self.base[name]
         if name in self.definitions:
-            return self.definitions[name].build(self)
+            definition = self.definitions[name]
+            if definition.order is not None:  # a component: it sets its own place in the frame
+                return definition.build(self)
+            # a function outside the flight controls (aerodynamics, engines) runs after them: it
+            # sees the last writer of a property, whichever component first asked for it
+            with self.building(None):
+                return definition.build(self)
         surface = _surface_form(name)
         if surface is not None:
             return self._surface(*surface, node)
