@@ -105,3 +105,22 @@ def test_ctrl_c_keeps_the_rows_checked_so_far(tmp_path):
     rows = json.loads(out.read_text())
     assert rows[0]["aircraft"] == "X15" and len(rows) < 3
     assert "| X15 | no |" in stdout
+
+
+@needs_jsbsim
+@pytest.mark.parametrize("name", ["c172p", "F4N"])
+def test_aircraft_that_read_engine_properties_match_jsbsim(name):
+    """The c172p's aerodynamics read its propeller's induced velocity (JSBSim runs the engines
+    before the aerodynamics in a frame), the F4N's boundary-layer control its engines' N2: both
+    import, trim and agree with JSBSim's own trim."""
+    row = coverage.check_aircraft(name, jsbsim.get_default_root_dir(), True)
+    assert all(row[c] for c in coverage.COLUMNS), row["reason"]
+
+
+@needs_jsbsim
+def test_an_aircraft_jsbsim_itself_cannot_run_keeps_its_columns():
+    """The f104 imports and trims here; JSBSim stops on a property of FlightGear's its files read:
+    the row says so, without losing the columns that passed."""
+    row = coverage.check_aircraft("f104", jsbsim.get_default_root_dir(), True)
+    assert row["imports"] and row["evaluates"] and row["trims"] and not row["matches"]
+    assert row["reason"].startswith("JSBSim itself fails to run it")

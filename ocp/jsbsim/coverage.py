@@ -242,11 +242,15 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
         row["reason"] = "the jsbsim package is not installed: not compared"
         return row
     # compared at the first of the cruise speeds (fastest first) that JSBSim's own trim reaches
-    for cl in CRUISE_LIFT_COEFFICIENTS:
-        speed = cruise_speed(model, altitude, cl)
-        ref = jsbsim_cruise(root, name, speed / KT, ALTITUDE_FT)
-        if ref["success"]:
-            break
+    try:
+        for cl in CRUISE_LIFT_COEFFICIENTS:
+            speed = cruise_speed(model, altitude, cl)
+            ref = jsbsim_cruise(root, name, speed / KT, ALTITUDE_FT)
+            if ref["success"]:
+                break
+    except Exception as exc:  # JSBSim itself cannot run the aircraft (a property its files miss)
+        row["reason"] = f"JSBSim itself fails to run it ({_first_line(exc)})"
+        return row
     row["jsbsim"] = {**ref, "speed_kt": speed / KT, "lift_coefficient": cl}
     if not ref["success"]:
         row["reason"] = f"{ref['reason']} at each cruise speed"
@@ -256,7 +260,11 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
     except OcpError as exc:
         row["reason"] = f"the trim at JSBSim's effective gravity fails ({_first_line(exc)})"
         return row
-    lin, ang = jsbsim_at_trim(root, name, model, scaled)
+    try:
+        lin, ang = jsbsim_at_trim(root, name, model, scaled)
+    except Exception as exc:
+        row["reason"] = f"JSBSim itself fails to run it ({_first_line(exc)})"
+        return row
     row["ocp_in_jsbsim"] = {"linear_ft_s2": lin, "angular_rad_s2": ang}
     diffs = {
         "alpha_deg": abs(math.degrees(scaled.state["alpha"]) - ref["alpha_deg"]),

@@ -44,6 +44,13 @@ from ocp.physics.atmosphere import AirState, isa
 from ocp.physics.rigid_body import inertia_tensor
 
 FCS_DYNAMICS = ("steady", "states", "error")
+#: engine outputs that aerodynamics may read (JSBSim runs its propulsion before its aerodynamics
+#: in a frame): property under propulsion/engine[i]/ -> the engine record's key
+ENGINE_OUTPUTS = {"thrust-lbs": "thrust", "thrust-coefficient": "thrust_coefficient",
+                  "prop-induced-velocity_fps": "induced_velocity", "advance-ratio": "advance_ratio"}  # fmt: skip
+#: the propulsion totals (body axes, lbf and lbf ft about the c.g.) -> (key, component)
+PROPULSION_TOTALS = {**{f"forces/fb{c}-prop-lbs": ("force", i) for i, c in enumerate("xyz")},
+                     **{f"moments/{c}-prop-lbsft": ("moment", i) for i, c in enumerate("lmn")}}  # fmt: skip
 PROPULSION = ("engines", "thrust")
 
 
@@ -108,16 +115,25 @@ class JSBSimAircraft(RigidBodyAircraft):
         air = AirData(**{n: ca.SX.sym(n) for n in names})
         symbols = {k: ca.SX.sym(k) for k in COMMANDS}
         lag = {prop: ca.SX.sym(prop) for prop in accelerations.LAGGED}
+        engine_states = {prop: ca.SX.sym(prop) for prop in self._engine_state_properties({})}
+        outputs = {f"propulsion/engine[{e.index}]/{name}": ca.SX.sym(name)
+                   for e in (self.engines.engines if self.engines is not None else []) for name in ENGINE_OUTPUTS}  # fmt: skip
+        if self.engines is not None:
+            outputs.update({prop: ca.SX.sym(prop) for prop in PROPULSION_TOTALS})
         force, moment, found = self.data.forces(
-            air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg, lag
-        )
+            air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
+            {**lag, **engine_states, **outputs},
+        )  # fmt: skip
+        both_forces = ca.vertcat(force, moment)
+        #: engine outputs the aerodynamics read (the engines are then evaluated first)
+        self.engine_outputs_used = [prop for prop, sym in outputs.items() if ca.depends_on(both_forces, sym)]
         self.fcs_declared = dict(found.fcs_declared)  # fcs_dynamics="states": the states the forces reach
         # with fcs_dynamics="states" a command may act through a flight-control state's rate only
         both = ca.vertcat(force, moment, *found.fcs_rates.values())
         used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
         self.lagged = [prop for prop in accelerations.LAGGED if ca.depends_on(both, lag[prop])]
-        self._lag_symbols = {prop: lag[prop] for prop in self.lagged}
+        self._lag_symbols = {prop: lag[prop] for prop in self.lagged} | engine_states | outputs
         resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
                                       self._lag_symbols)  # fmt: skip
         engines = self.engines.engines if self.engines is not None else []
@@ -245,8 +261,35 @@ class JSBSimAircraft(RigidBodyAircraft):
         lagged = {prop: fs.extra_states[accelerations.LAGGED[prop][0]] * accelerations.LAGGED[prop][2]
                   for prop in self.lagged}  # fmt: skip
         fcs = {name: fs.extra_states[name] for name in self.fcs_declared} if self.fcs_declared else None
-        return self.data.forces(air_data(fs), commands, self.cg_structural_in(fs.parameters),
-                                {**lagged, **(overrides or {})}, fcs)  # fmt: skip
+        given = {**self._engine_state_properties(fs.extra_states), **lagged}
+        cg = self.cg_structural_in(fs.parameters)
+        if self.engine_outputs_used:  # the engines first, with their own resolver, as JSBSim runs them
+            first = self.data.resolver(air_data(fs), commands, cg, {**given, **(overrides or {})}, fcs)
+            prop = self.engines.evaluate(first, self.engine_inputs(fs), fs.extra_states)
+            for e, record in zip(self.engines.engines, prop["engines"], strict=True):
+                for name, key in ENGINE_OUTPUTS.items():
+                    if key in record:
+                        given[f"propulsion/engine[{e.index}]/{name}"] = record[key]
+            for name, (key, i) in PROPULSION_TOTALS.items():
+                given[name] = prop[key][i]
+            self._first_pass = (fs, prop, first)
+        return self.data.forces(air_data(fs), commands, cg, {**given, **(overrides or {})}, fcs)
+
+    def _engine_state_properties(self, states: dict) -> dict:
+        """The engine properties that are states (``propulsion/engine[i]/n2``, ``propeller-rpm``,
+        ``engine-rpm``), for systems that read them; with ``states`` empty, their names (values
+        None). A thrust reverser is out of scope: ``reverser-angle-rad`` is 0 (stowed)."""
+        out = {}
+        for e in self.engines.engines if self.engines is not None else []:
+            x = states.get(self.engines.state_name(e)) if states else None
+            base = f"propulsion/engine[{e.index}]"
+            out[f"{base}/reverser-angle-rad"] = 0.0
+            if e.engine.kind == "piston":
+                out[f"{base}/propeller-rpm"] = x
+                out[f"{base}/engine-rpm"] = None if x is None else x * e.thruster.gear_ratio
+            else:
+                out[f"{base}/n2"] = x
+        return out
 
     def engine_inputs(self, fs: FlightState) -> EngineInputs:
         """The engines' inputs from a flight state (JSBSim units; the inertial rates are the body
@@ -271,7 +314,13 @@ class JSBSimAircraft(RigidBodyAircraft):
         if self._cache is not None and self._cache[0] is fs:
             return self._cache[1]
         force_lbf, moment_lbfft, resolver = self.jsbsim_forces(fs)
-        prop = self.jsbsim_propulsion(fs, resolver) if self.engines is not None else None
+        first = getattr(self, "_first_pass", None)
+        if first is not None and first[0] is fs:  # the engines ran first (their outputs reach the forces)
+            prop = first[1]
+            for table in ("fcs_rates", "fcs_steady"):  # the states only the engines reach
+                setattr(resolver, table, {**getattr(first[2], table), **getattr(resolver, table)})
+        else:
+            prop = self.jsbsim_propulsion(fs, resolver) if self.engines is not None else None
         self._cache = (fs, (force_lbf, moment_lbfft, prop, resolver))
         return self._cache[1]
 

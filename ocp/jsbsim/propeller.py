@@ -253,9 +253,10 @@ class Propeller:
         power_required = self._power_required(rps, J, tip_mach, env, pitch)
         thrust = ct * rps**2 * d**4 * env.rho
         acting_y, acting_z = self.location_in[1], self.location_in[2]
+        # momentum theory's induced velocity in the disk (ft/s), signs as FGPropeller handles them
+        vel2 = vel * ca.fabs(vel) + 2.0 * thrust / (env.rho * area)
+        induced = 0.5 * (-vel + ca.sign(vel2) * ca.sqrt(ca.fabs(vel2)))
         if self.p_factor > 0.0001:
-            vel2 = vel * ca.fabs(vel) + 2.0 * thrust / (env.rho * area)
-            induced = 0.5 * (-vel + ca.sign(vel2) * ca.sqrt(ca.fabs(vel2)))
             cross = ca.sqrt(local[1] ** 2 + local[2] ** 2 + CROSSFLOW_FLOOR**2)
             factor = self.sense * self.p_factor * ca.atan2(cross, vel + induced) / cross
             acting_y = acting_y + factor * local[2]
@@ -270,7 +271,8 @@ class Propeller:
         )
         rpm_dot = self._rpm_dot(rps, engine_power, power_required, self.ixx)
         return {"thrust": thrust, "force": force, "moment": moment, "power_required": power_required,
-                "rpm_dot": rpm_dot, "advance_ratio": J}  # fmt: skip
+                "rpm_dot": rpm_dot, "advance_ratio": J, "thrust_coefficient": ct,
+                "induced_velocity": induced}  # fmt: skip
 
 
 class DirectThruster:
