@@ -208,3 +208,23 @@ def _kinematic(node: Node, resolver: Resolver, x):
         rate = seg if rate is None else ca.if_else(y < detents[i], seg, rate)
     _rate(resolver, node, 0, _smooth_limit((target - y) / FRAME_S, rate, rate), target)
     return y
+
+
+def steady_values(model, state, controls, known: dict) -> dict:
+    """The flight-control states of ``model`` (a JSBSimAircraft) at their steady value for the
+    state and controls (symbols or expressions): each component's steady output for its input,
+    composed through the chain of components. ``known``: model states already settled (the lag
+    states). For the trim's guess."""
+    names = list(model.fcs_declared)
+    symbols = [ca.SX.sym(n) for n in names]  # the states may come as expressions: substitute symbols
+    values = dict(zip(names, symbols, strict=True))
+    x = ca.vertcat(*[values.get(n, known.get(n, state[n])) for n in model.state_names])
+    u = ca.vertcat(*[controls[n] for n in model.control_names])
+    fs, _ = model.flight_state(x, u, ca.DM(model.parameters.to_array({})), 0.0, 0.0)
+    steady = model._evaluate(fs)[3].fcs_steady  # the engines' components too
+    expressions = [steady[n] for n in names]
+    settled = list(symbols)
+    for _ in names:  # a chain of n components settles in n passes
+        settled = ca.substitute(expressions, symbols, settled)
+    settled = ca.substitute(settled, symbols, [state[n] for n in names])
+    return dict(zip(names, settled, strict=True))

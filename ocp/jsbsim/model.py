@@ -33,7 +33,7 @@ import casadi as ca
 from ocp.core.errors import InputError
 from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
-from ocp.jsbsim import accelerations
+from ocp.jsbsim import accelerations, engine_properties, fcs_states
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
 from ocp.jsbsim.envelope import data_envelope, table_nodes
 from ocp.jsbsim.properties import AirData
@@ -44,13 +44,6 @@ from ocp.physics.atmosphere import AirState, isa
 from ocp.physics.rigid_body import inertia_tensor
 
 FCS_DYNAMICS = ("steady", "states", "error")
-#: engine outputs that aerodynamics may read (JSBSim runs its propulsion before its aerodynamics
-#: in a frame): property under propulsion/engine[i]/ -> the engine record's key
-ENGINE_OUTPUTS = {"thrust-lbs": "thrust", "thrust-coefficient": "thrust_coefficient",
-                  "prop-induced-velocity_fps": "induced_velocity", "advance-ratio": "advance_ratio"}  # fmt: skip
-#: the propulsion totals (body axes, lbf and lbf ft about the c.g.) -> (key, component)
-PROPULSION_TOTALS = {**{f"forces/fb{c}-prop-lbs": ("force", i) for i, c in enumerate("xyz")},
-                     **{f"moments/{c}-prop-lbsft": ("moment", i) for i, c in enumerate("lmn")}}  # fmt: skip
 PROPULSION = ("engines", "thrust")
 
 
@@ -115,11 +108,10 @@ class JSBSimAircraft(RigidBodyAircraft):
         air = AirData(**{n: ca.SX.sym(n) for n in names})
         symbols = {k: ca.SX.sym(k) for k in COMMANDS}
         lag = {prop: ca.SX.sym(prop) for prop in accelerations.LAGGED}
-        engine_states = {prop: ca.SX.sym(prop) for prop in self._engine_state_properties({})}
-        outputs = {f"propulsion/engine[{e.index}]/{name}": ca.SX.sym(name)
-                   for e in (self.engines.engines if self.engines is not None else []) for name in ENGINE_OUTPUTS}  # fmt: skip
-        if self.engines is not None:
-            outputs.update({prop: ca.SX.sym(prop) for prop in PROPULSION_TOTALS})
+        engine_states = {
+            prop: ca.SX.sym(prop) for prop in engine_properties.state_properties(self.engines, {})
+        }
+        outputs = engine_properties.output_symbols(self.engines)
         force, moment, found = self.data.forces(
             air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
             {**lag, **engine_states, **outputs},
@@ -261,35 +253,14 @@ class JSBSimAircraft(RigidBodyAircraft):
         lagged = {prop: fs.extra_states[accelerations.LAGGED[prop][0]] * accelerations.LAGGED[prop][2]
                   for prop in self.lagged}  # fmt: skip
         fcs = {name: fs.extra_states[name] for name in self.fcs_declared} if self.fcs_declared else None
-        given = {**self._engine_state_properties(fs.extra_states), **lagged}
+        given = {**engine_properties.state_properties(self.engines, fs.extra_states), **lagged}
         cg = self.cg_structural_in(fs.parameters)
         if self.engine_outputs_used:  # the engines first, with their own resolver, as JSBSim runs them
             first = self.data.resolver(air_data(fs), commands, cg, {**given, **(overrides or {})}, fcs)
             prop = self.engines.evaluate(first, self.engine_inputs(fs), fs.extra_states)
-            for e, record in zip(self.engines.engines, prop["engines"], strict=True):
-                for name, key in ENGINE_OUTPUTS.items():
-                    if key in record:
-                        given[f"propulsion/engine[{e.index}]/{name}"] = record[key]
-            for name, (key, i) in PROPULSION_TOTALS.items():
-                given[name] = prop[key][i]
+            given.update(engine_properties.output_properties(self.engines, prop))
             self._first_pass = (fs, prop, first)
         return self.data.forces(air_data(fs), commands, cg, {**given, **(overrides or {})}, fcs)
-
-    def _engine_state_properties(self, states: dict) -> dict:
-        """The engine properties that are states (``propulsion/engine[i]/n2``, ``propeller-rpm``,
-        ``engine-rpm``), for systems that read them; with ``states`` empty, their names (values
-        None). A thrust reverser is out of scope: ``reverser-angle-rad`` is 0 (stowed)."""
-        out = {}
-        for e in self.engines.engines if self.engines is not None else []:
-            x = states.get(self.engines.state_name(e)) if states else None
-            base = f"propulsion/engine[{e.index}]"
-            out[f"{base}/reverser-angle-rad"] = 0.0
-            if e.engine.kind == "piston":
-                out[f"{base}/propeller-rpm"] = x
-                out[f"{base}/engine-rpm"] = None if x is None else x * e.thruster.gear_ratio
-            else:
-                out[f"{base}/n2"] = x
-        return out
 
     def engine_inputs(self, fs: FlightState) -> EngineInputs:
         """The engines' inputs from a flight state (JSBSim units; the inertial rates are the body
@@ -408,7 +379,7 @@ class JSBSimAircraft(RigidBodyAircraft):
             now = accelerations.values(force, pqr, [0.0, 0.0, 0.0], arm)
             out.update({accelerations.LAGGED[prop][0]: now[prop] for prop in self.lagged})
         if self.fcs_declared:
-            out.update(self._steady_fcs_states(state, controls, out))
+            out.update(fcs_states.steady_values(self, state, controls, out))
         if self.engines is None:
             return out
         x = ca.vertcat(*[out.get(n, state[n]) for n in self.state_names])  # with the settled states
@@ -417,23 +388,6 @@ class JSBSimAircraft(RigidBodyAircraft):
         fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
         resolver = self.jsbsim_forces(fs)[2]
         return {**out, **self.engines.steady_states(resolver, self.engine_inputs(fs))}
-
-    def _steady_fcs_states(self, state, controls, known: dict) -> dict:
-        """The flight-control states at their steady value for the state and controls (each
-        component's steady output for its input, composed through the chain of components)."""
-        names = list(self.fcs_declared)
-        symbols = [ca.SX.sym(n) for n in names]  # the states may come as expressions: substitute symbols
-        values = dict(zip(names, symbols, strict=True))
-        x = ca.vertcat(*[values.get(n, known.get(n, state[n])) for n in self.state_names])
-        u = ca.vertcat(*[controls[n] for n in self.control_names])
-        fs, _ = self.flight_state(x, u, ca.DM(self.parameters.to_array({})), 0.0, 0.0)
-        steady = self._evaluate(fs)[3].fcs_steady  # the engines' components too
-        expressions = [steady[n] for n in names]
-        settled = list(symbols)
-        for _ in names:  # a chain of n components settles in n passes
-            settled = ca.substitute(expressions, symbols, settled)
-        settled = ca.substitute(settled, symbols, [state[n] for n in names])
-        return dict(zip(names, settled, strict=True))
 
     @property
     def label(self) -> str:
