@@ -124,3 +124,17 @@ def test_an_aircraft_jsbsim_itself_cannot_run_keeps_its_columns():
     row = coverage.check_aircraft("f104", jsbsim.get_default_root_dir(), True)
     assert row["imports"] and row["evaluates"] and row["trims"] and not row["matches"]
     assert row["reason"].startswith("JSBSim itself fails to run it")
+
+
+@needs_jsbsim
+def test_a_lift_with_alpha_dot_and_a_drag_of_cl_squared_match_jsbsim():
+    """The J3Cub's drag reads aero/cl-squared, JSBSim's previous-frame lift coefficient squared,
+    while its lift depends on alpha-dot: cl-squared is then a lag state (exact at the trim) and the
+    J3Cub imports, trims and agrees with JSBSim's own trim; the 737 (lift without alpha-dot) keeps
+    the current state's value and no extra state."""
+    import ocp
+
+    assert ocp.load_model("jsbsim:J3Cub").lagged == ["aero/cl-squared"]
+    assert "cl_squared" not in ocp.load_model("jsbsim:737").state_names
+    row = coverage.check_aircraft("J3Cub", jsbsim.get_default_root_dir(), True)
+    assert all(row[c] for c in coverage.COLUMNS), row["reason"]

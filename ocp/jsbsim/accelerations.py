@@ -6,7 +6,10 @@ the loop through the forces is broken by one time step. The translation keeps it
 way, with a first-order lag of JSBSim's default time step (:data:`LAG_TIME_S`, 1/120 s) per
 acceleration read: a state whose derivative is ``(value - state) / LAG_TIME_S``, ``value`` being
 the acceleration the current forces and moments give. At a steady state (every trim) the state is
-the acceleration itself, exactly; in motion it trails it by about a frame, as JSBSim's does.
+the acceleration itself, exactly; in motion it trails it by about a frame, as JSBSim's does. The
+same holds for ``aero/cl-squared`` (JSBSim's previous-frame lift coefficient squared) where the
+lift depends on alpha-dot; its target is the current one, linear in alpha-dot about 0 (the model
+solves for alpha-dot from equations linear in it).
 
 FGAuxiliary's definitions (body axes, JSBSim units): the specific force ``F/m`` (aerodynamic and
 propulsive forces over the mass), the pilot's acceleration ``F/m + dpqr/dt x r + pqr x (pqr x r)``
@@ -19,6 +22,7 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ocp.jsbsim.aero import CL_SQUARED_NOW
 from ocp.jsbsim.units import FT
 
 G0 = 9.80665  # m/s^2
@@ -35,7 +39,11 @@ LAGGED = {
     "accelerations/Nx": ("n_x", "-", 1.0),
     "accelerations/Ny": ("n_y", "-", 1.0),
     "accelerations/Nz": ("n_z", "-", 1.0),
+    # the previous frame's lift coefficient squared, lagged only where the lift depends on alpha-dot
+    # (a current one would put alpha-dot non-linearly into the forces)
+    "aero/cl-squared": ("cl_squared", "-", 1.0),
 }
+FROM_FORCES = tuple(p for p in LAGGED if p.startswith("accelerations/"))
 
 
 def state_variable_fields(prop: str) -> dict:
@@ -49,6 +57,7 @@ def state_variable_fields(prop: str) -> dict:
         f"first-order lag of {LAG_TIME_S:.6g} s",
         "nominal": nominal,
         "default": -nominal if name in ("n_pilot_z", "a_pilot_z") else (nominal if name == "n_z" else 0.0),
+        **({"lower": 0.0} if name == "cl_squared" else {}),
     }
 
 
@@ -73,3 +82,33 @@ def steady_specific_force(uvw, pqr, phi, theta) -> list:
     g_body = G0 * ca.vertcat(-ca.sin(theta), ca.sin(phi) * ca.cos(theta), ca.cos(phi) * ca.cos(theta))
     f = ca.cross(ca.vertcat(*pqr), ca.vertcat(*uvw)) - g_body
     return [f[0], f[1], f[2]]
+
+
+def linear_in(expression, variable):
+    """``expression`` to first order in the symbol ``variable`` about 0 (itself when ``variable``
+    is not a symbol or ``expression`` does not depend on it)."""
+    if not (isinstance(variable, ca.SX) and variable.is_symbolic() and ca.depends_on(expression, variable)):
+        return expression
+    at_zero = ca.substitute(expression, variable, ca.SX(0.0))
+    slope = ca.substitute(ca.jacobian(expression, variable), variable, ca.SX(0.0))
+    return at_zero + slope * variable
+
+
+def steady_values(model, state, controls) -> dict:
+    """The lag states of ``model`` (a JSBSimAircraft) at the steady state of ``state`` (symbols or
+    expressions): the kinematic specific force, and the lift coefficient squared at alpha-dot 0.
+    For the trim's guess."""
+    out = {}
+    V, a, b = state["V"], state["alpha"], state["beta"]
+    uvw = [V * ca.cos(a) * ca.cos(b), V * ca.sin(b), V * ca.sin(a) * ca.cos(b)]
+    pqr = [state["p"], state["q"], state["r"]]
+    force = steady_specific_force(uvw, pqr, state["phi"], state["theta"])
+    arm = model._eye_arm(model.parameters.to_dict(model.parameters.to_array({})))
+    now = values(force, pqr, [0.0, 0.0, 0.0], arm)
+    out.update({LAGGED[prop][0]: now[prop] for prop in model.lagged if prop in now})
+    if "aero/cl-squared" in model.lagged:  # of the steady state (alpha-dot 0)
+        x = ca.vertcat(*[out.get(n, state[n]) for n in model.state_names])
+        u = ca.vertcat(*[controls[n] for n in model.control_names])
+        fs, _ = model.flight_state(x, u, ca.DM(model.parameters.to_array({})), 0.0, 0.0)
+        out["cl_squared"] = model._evaluate(fs)[3].get(CL_SQUARED_NOW, model.data.document)
+    return out

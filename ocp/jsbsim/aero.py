@@ -37,6 +37,10 @@ def stability_to_body(alpha):
     return ca.blockcat([[ca_, 0, -sa], [0, 1, 0], [sa, 0, ca_]])
 
 
+CL_SQUARED_NOW = "ocp/cl-squared-now"
+"""The current state's lift coefficient squared (the target of the ``aero/cl-squared`` lag state)."""
+
+
 class Aerodynamics:
     """The aerodynamic functions of one aircraft, registered as properties of ``resolver``."""
 
@@ -61,7 +65,11 @@ class Aerodynamics:
         self.force_frame = self.force_frame or "WIND"
         self.moment_frame = self.moment_frame or "BODY"
         self._hysteresis()
-        resolver.define("aero/cl-squared", self._cl_squared, node, "the lift of the same state")
+        # the lift coefficient squared of this state; JSBSim's aero/cl-squared is the previous
+        # frame's, which the model makes a lag state when the lift depends on alpha-dot
+        resolver.define(CL_SQUARED_NOW, self._cl_squared, node, "the lift of the same state")
+        if "aero/cl-squared" not in resolver.base:
+            resolver.define("aero/cl-squared", self._cl_squared, node, "the lift of the same state")
 
     def _define(self, fn: Node, axis: str | None) -> str:
         name = fn.attrib.get("name") or f"aero/{axis or 'function'}@{fn.file}:{fn.line}"

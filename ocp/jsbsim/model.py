@@ -34,6 +34,7 @@ from ocp.core.errors import InputError
 from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
 from ocp.jsbsim import accelerations, engine_properties, fcs_states
+from ocp.jsbsim.aero import CL_SQUARED_NOW
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
 from ocp.jsbsim.envelope import data_envelope, table_nodes
 from ocp.jsbsim.properties import AirData
@@ -107,15 +108,22 @@ class JSBSimAircraft(RigidBodyAircraft):
                  "theta", "psi", "rho", "sound_speed", "pressure", "temperature"]  # fmt: skip
         air = AirData(**{n: ca.SX.sym(n) for n in names})
         symbols = {k: ca.SX.sym(k) for k in COMMANDS}
-        lag = {prop: ca.SX.sym(prop) for prop in accelerations.LAGGED}
+        lag = {prop: ca.SX.sym(prop) for prop in accelerations.FROM_FORCES}
         engine_states = {
             prop: ca.SX.sym(prop) for prop in engine_properties.state_properties(self.engines, {})
         }
         outputs = engine_properties.output_symbols(self.engines)
+        commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
         force, moment, found = self.data.forces(
-            air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
-            {**lag, **engine_states, **outputs},
-        )  # fmt: skip
+            air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
+        )
+        if "aero/cl-squared" in found.cache and ca.depends_on(
+            found.get(CL_SQUARED_NOW, self.data.document), air.alphadot
+        ):
+            lag["aero/cl-squared"] = ca.SX.sym("aero/cl-squared")  # the previous frame's, as a lag state
+            force, moment, found = self.data.forces(
+                air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
+            )
         both_forces = ca.vertcat(force, moment)
         #: engine outputs the aerodynamics read (the engines are then evaluated first)
         self.engine_outputs_used = [prop for prop, sym in outputs.items() if ca.depends_on(both_forces, sym)]
@@ -124,7 +132,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         both = ca.vertcat(force, moment, *found.fcs_rates.values())
         used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
-        self.lagged = [prop for prop in accelerations.LAGGED if ca.depends_on(both, lag[prop])]
+        self.lagged = [prop for prop in lag if ca.depends_on(both, lag[prop])]
         self._lag_symbols = {prop: lag[prop] for prop in self.lagged} | engine_states | outputs
         resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
                                       self._lag_symbols)  # fmt: skip
@@ -338,6 +346,9 @@ class JSBSimAircraft(RigidBodyAircraft):
             pqr_dot = ca.solve(mp.inertia, moment - ca.cross(w, mp.inertia @ w))
             now = accelerations.values(ca.vertsplit(force / mp.mass), ca.vertsplit(w), ca.vertsplit(pqr_dot),
                                        self._eye_arm(fs.parameters))  # fmt: skip
+            if "aero/cl-squared" in self.lagged:
+                current = self._evaluate(fs)[3].get(CL_SQUARED_NOW, self.data.document)
+                now["aero/cl-squared"] = accelerations.linear_in(current, fs.alpha_dot)
             for prop in self.lagged:
                 name = accelerations.LAGGED[prop][0]
                 out[name] = (now[prop] - fs.extra_states[name]) / accelerations.LAG_TIME_S
@@ -371,13 +382,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         controls read at the steady state of ``state`` (trim's guess), parameters at their defaults."""
         out = {}
         if self.lagged:
-            V, a, b = state["V"], state["alpha"], state["beta"]
-            uvw = [V * ca.cos(a) * ca.cos(b), V * ca.sin(b), V * ca.sin(a) * ca.cos(b)]
-            pqr = [state["p"], state["q"], state["r"]]
-            force = accelerations.steady_specific_force(uvw, pqr, state["phi"], state["theta"])
-            arm = self._eye_arm(self.parameters.to_dict(self.parameters.to_array({})))
-            now = accelerations.values(force, pqr, [0.0, 0.0, 0.0], arm)
-            out.update({accelerations.LAGGED[prop][0]: now[prop] for prop in self.lagged})
+            out.update(accelerations.steady_values(self, state, controls))
         if self.fcs_declared:
             out.update(fcs_states.steady_values(self, state, controls, out))
         if self.engines is None:
