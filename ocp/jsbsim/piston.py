@@ -54,7 +54,7 @@ class Piston:
         self.index = index
         if node.find("numboostspeeds") is not None and node.find("numboostspeeds").number() > 0:
             raise node.find("numboostspeeds").error(
-                "supercharged piston engines are not translated; use propulsion='thrust'"
+                "supercharged piston engines are not translated; use propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
             )
         for table in node.findall("table"):
             raise table.error("piston-engine COMBUSTION/MIXTURE tables are not translated yet")

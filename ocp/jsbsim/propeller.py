@@ -163,7 +163,7 @@ class Propeller:
                 raise (node.find("constspeed") or node.require("minpitch")).error(
                     "a manual-pitch propeller (variable pitch without a governor: no <maxrpm>, or "
                     "<constspeed>0) is not translated: its blade angle is set from outside through "
-                    f"propulsion/engine[{index}]/blade-angle; use propulsion='thrust'"
+                    f"propulsion/engine[{index}]/blade-angle; use propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
                 )
             if self.max_pitch < self.min_pitch:
                 raise node.require("maxpitch").error("maxpitch must not be below minpitch")

@@ -66,7 +66,7 @@ class Engine:
         if doc.tag not in _ENGINES:
             raise doc.error(
                 f"the engine type <{doc.tag}> is not translated (piston_engine, turbine_engine); "
-                "use propulsion='thrust'"
+                "use propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
             )
         self.engine = _ENGINES[doc.tag](doc, index)
         local = node.find("thruster")
