@@ -241,6 +241,9 @@ def test_load_by_name_path_and_model_name():
     assert by_name.parameters["mass"].default == pytest.approx(by_path.parameters["mass"].default)
     assert by_name.label == by_path.label == "jsbsim:c172x" and "'jsbsim:c172x'" in repr(by_name)
     assert ocp.load_model("beaver").label == "beaver"
+    # an aircraft whose name reads as a number stays a name in the key=value form
+    thrust = ocp.load_model("jsbsim:aircraft=737,propulsion=thrust")
+    assert thrust.label == "jsbsim:737" and "thrust" in thrust.control_names
     with pytest.raises(ModelError, match="unknown JSBSim aircraft 'no_such_plane'"):
         ocp.load_model("jsbsim:no_such_plane")
 

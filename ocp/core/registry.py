@@ -153,13 +153,16 @@ def _named_options(name: str, base: str, option: str, cls: type[Model]) -> dict[
             )
         return {cls.name_option: option}
     out: dict[str, object] = {}
+    defaults = model_options(cls)
     for item in option.split(","):
         key, eq, text = (part.strip() for part in item.partition("="))
         if not eq or not key or not text:
             raise InputError(f"model name '{name}': '{item}' is not key=value")
         if key in out:
             raise InputError(f"model name '{name}' sets {key} twice")
-        out[key] = _option_value(text)
+        # a text option stays text even when it reads as a number (jsbsim:aircraft=737)
+        text_option = key == cls.name_option or isinstance(defaults.get(key), str)
+        out[key] = text if text_option else _option_value(text)
     return out
 
 
