@@ -156,24 +156,53 @@ def test_a_pid_without_input_keeps_its_derivative_term(tmp_path):
         assert float(value) == pytest.approx(2 * q, rel=1e-12), mode
 
 
-@needs_jsbsim
-def test_states_the_engines_reach_settle_in_the_trim_guess(tmp_path):
-    """The 737 with a lagged, rate-limited actuator between each throttle command and its engine:
-    those states are found through the engines, the trim's guess settles them (and the spool
-    speeds behind them), and the trim is the one of the steady translation."""
+def _modified_737(tmp_path, fcs: str, lift: str = "") -> None:
+    """The 737 under ``tmp_path`` (a JSBSim root) with a channel ``fcs`` added to its flight
+    controls and functions ``lift`` added to its LIFT axis."""
     root = Path(jsbsim.get_default_root_dir())
     (tmp_path / "aircraft" / "737").mkdir(parents=True)
     for folder in ("engine", "systems"):
         (tmp_path / folder).symlink_to(root / folder)
     text = (root / "aircraft" / "737" / "737.xml").read_text()
+    at = text.index("</flight_control>")
+    text = text[:at] + f"<channel name='Added'> {fcs} </channel>\n" + text[at:]
+    at = text.index('<axis name="LIFT">') + len('<axis name="LIFT">')
+    text = text[:at] + lift + text[at:]
+    (tmp_path / "aircraft" / "737" / "737.xml").write_text(text)
+
+
+@needs_jsbsim
+def test_an_engine_output_reaching_the_forces_through_a_state(tmp_path):
+    """A lag filter of the engine's thrust feeds a lift term: with the filter a state, the thrust
+    reaches the forces only through its rate, and the engines still run first."""
+    _modified_737(
+        tmp_path,
+        "<lag_filter name='fcs/thrust-filt'> <input> propulsion/engine[0]/thrust-lbs </input> <c1> 2 </c1> </lag_filter>",
+        "<function name='aero/force/test_lift'> <product> <property> fcs/thrust-filt </property> "
+        "<value> 0.01 </value> </product> </function>",
+    )
+    for mode in ("steady", "states"):
+        model = ocp.load_model("jsbsim", aircraft="737", jsbsim_root=str(tmp_path), fcs_dynamics=mode)
+        assert model.engine_outputs_used == ["propulsion/engine[0]/thrust-lbs"], mode
+        point = ocp.trim(model, speed=144.0, altitude=6096.0)
+        assert point.success, mode
+        if mode == "states":  # the filter holds the thrust of engine 0 (lbf)
+            assert point.state["fcs_thrust_filt"] == pytest.approx(
+                point.outputs["thrust_1"] / 4.4482216152605, rel=1e-9
+            )
+
+
+@needs_jsbsim
+def test_states_the_engines_reach_settle_in_the_trim_guess(tmp_path):
+    """The 737 with a lagged, rate-limited actuator between each throttle command and its engine:
+    those states are found through the engines, the trim's guess settles them (and the spool
+    speeds behind them), and the trim is the one of the steady translation."""
     actuators = "".join(
         f"<actuator name='fcs/throttle-act-{i}'> <input> fcs/throttle-cmd-norm[{i}] </input> <lag> 2 </lag> "
         f"<rate_limit> 0.5 </rate_limit> <output> fcs/throttle-pos-norm[{i}] </output> </actuator>"
         for i in (0, 1)
     )
-    at = text.index("</flight_control>")
-    text = text[:at] + f"<channel name='Throttle'> {actuators} </channel>\n" + text[at:]
-    (tmp_path / "aircraft" / "737" / "737.xml").write_text(text)
+    _modified_737(tmp_path, actuators)
     states = ocp.load_model("jsbsim", aircraft="737", jsbsim_root=str(tmp_path), fcs_dynamics="states")
     assert {"fcs_throttle_act_0", "fcs_throttle_act_0_2", "fcs_throttle_act_1"} <= set(states.state_names)
     steady = ocp.load_model("jsbsim", aircraft="737", jsbsim_root=str(tmp_path))

@@ -244,6 +244,8 @@ def test_load_by_name_path_and_model_name():
     # an aircraft whose name reads as a number stays a name in the key=value form
     thrust = ocp.load_model("jsbsim:aircraft=737,propulsion=thrust")
     assert thrust.label == "jsbsim:737" and "thrust" in thrust.control_names
+    with pytest.raises(ModelError, match="root folder '2024' has no 'aircraft'"):  # a path, not 2024.0
+        ocp.load_model("jsbsim:aircraft=737,jsbsim_root=2024")
     with pytest.raises(ModelError, match="unknown JSBSim aircraft 'no_such_plane'"):
         ocp.load_model("jsbsim:no_such_plane")
 

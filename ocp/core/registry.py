@@ -153,16 +153,28 @@ def _named_options(name: str, base: str, option: str, cls: type[Model]) -> dict[
             )
         return {cls.name_option: option}
     out: dict[str, object] = {}
-    defaults = model_options(cls)
+    text = _text_options(cls)
     for item in option.split(","):
-        key, eq, text = (part.strip() for part in item.partition("="))
-        if not eq or not key or not text:
+        key, eq, value = (part.strip() for part in item.partition("="))
+        if not eq or not key or not value:
             raise InputError(f"model name '{name}': '{item}' is not key=value")
         if key in out:
             raise InputError(f"model name '{name}' sets {key} twice")
         # a text option stays text even when it reads as a number (jsbsim:aircraft=737)
-        text_option = key == cls.name_option or isinstance(defaults.get(key), str)
-        out[key] = text if text_option else _option_value(text)
+        out[key] = value if key == cls.name_option or key in text else _option_value(value)
+    return out
+
+
+def _text_options(cls: type[Model]) -> set[str]:
+    """The options of ``cls`` that take text or a path (by their annotation, else their default):
+    their values stay text even when they read as numbers."""
+    import inspect
+
+    out = set()
+    for p in inspect.signature(cls.__init__).parameters.values():
+        annotation = p.annotation if isinstance(p.annotation, str) else getattr(p.annotation, "__name__", "")
+        if "str" in str(annotation) or "PathLike" in str(annotation) or isinstance(p.default, str):
+            out.add(p.name)
     return out
 
 

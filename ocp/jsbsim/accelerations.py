@@ -8,8 +8,8 @@ acceleration read: a state whose derivative is ``(value - state) / LAG_TIME_S``,
 the acceleration the current forces and moments give. At a steady state (every trim) the state is
 the acceleration itself, exactly; in motion it trails it by about a frame, as JSBSim's does. The
 same holds for ``aero/cl-squared`` (JSBSim's previous-frame lift coefficient squared) where the
-lift depends on alpha-dot; its target is the current one, linear in alpha-dot about 0 (the model
-solves for alpha-dot from equations linear in it).
+lift depends on alpha-dot (or beta-dot): its target is the current one; the lag keeps alpha-dot
+out of the forces non-linearly, as the model's alpha-dot equations need.
 
 FGAuxiliary's definitions (body axes, JSBSim units): the specific force ``F/m`` (aerodynamic and
 propulsive forces over the mass), the pilot's acceleration ``F/m + dpqr/dt x r + pqr x (pqr x r)``
@@ -84,20 +84,9 @@ def steady_specific_force(uvw, pqr, phi, theta) -> list:
     return [f[0], f[1], f[2]]
 
 
-def linear_in(expression, variable):
-    """``expression`` to first order in the symbol ``variable`` about 0 (itself when ``variable``
-    is not a symbol or ``expression`` does not depend on it)."""
-    if not (isinstance(variable, ca.SX) and variable.is_symbolic() and ca.depends_on(expression, variable)):
-        return expression
-    at_zero = ca.substitute(expression, variable, ca.SX(0.0))
-    slope = ca.substitute(ca.jacobian(expression, variable), variable, ca.SX(0.0))
-    return at_zero + slope * variable
-
-
 def steady_values(model, state, controls) -> dict:
-    """The lag states of ``model`` (a JSBSimAircraft) at the steady state of ``state`` (symbols or
-    expressions): the kinematic specific force, and the lift coefficient squared at alpha-dot 0.
-    For the trim's guess."""
+    """The acceleration lag states of ``model`` (a JSBSimAircraft) at the steady state of ``state``
+    (symbols or expressions), from the kinematic specific force. For the trim's guess."""
     out = {}
     V, a, b = state["V"], state["alpha"], state["beta"]
     uvw = [V * ca.cos(a) * ca.cos(b), V * ca.sin(b), V * ca.sin(a) * ca.cos(b)]
@@ -106,9 +95,13 @@ def steady_values(model, state, controls) -> dict:
     arm = model._eye_arm(model.parameters.to_dict(model.parameters.to_array({})))
     now = values(force, pqr, [0.0, 0.0, 0.0], arm)
     out.update({LAGGED[prop][0]: now[prop] for prop in model.lagged if prop in now})
-    if "aero/cl-squared" in model.lagged:  # of the steady state (alpha-dot 0)
-        x = ca.vertcat(*[out.get(n, state[n]) for n in model.state_names])
-        u = ca.vertcat(*[controls[n] for n in model.control_names])
-        fs, _ = model.flight_state(x, u, ca.DM(model.parameters.to_array({})), 0.0, 0.0)
-        out["cl_squared"] = model._evaluate(fs)[3].get(CL_SQUARED_NOW, model.data.document)
     return out
+
+
+def steady_cl_squared(model, state, controls, settled: dict):
+    """The lift coefficient squared of the steady state (alpha-dot 0) with the other model states
+    ``settled`` (engines, flight controls): the guess of the ``cl_squared`` lag state."""
+    x = ca.vertcat(*[settled.get(n, state[n]) for n in model.state_names])
+    u = ca.vertcat(*[controls[n] for n in model.control_names])
+    fs, _ = model.flight_state(x, u, ca.DM(model.parameters.to_array({})), 0.0, 0.0)
+    return model._evaluate(fs)[3].get(CL_SQUARED_NOW, model.data.document)

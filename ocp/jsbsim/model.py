@@ -117,19 +117,18 @@ class JSBSimAircraft(RigidBodyAircraft):
         force, moment, found = self.data.forces(
             air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
         )
-        if "aero/cl-squared" in found.cache and ca.depends_on(
-            found.get(CL_SQUARED_NOW, self.data.document), air.alphadot
-        ):
+        cl_squared = found.get(CL_SQUARED_NOW, self.data.document)
+        rates = ca.vertcat(air.alphadot, air.betadot)
+        if "aero/cl-squared" in found.cache and ca.depends_on(cl_squared, rates):
             lag["aero/cl-squared"] = ca.SX.sym("aero/cl-squared")  # the previous frame's, as a lag state
             force, moment, found = self.data.forces(
                 air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
             )
-        both_forces = ca.vertcat(force, moment)
-        #: engine outputs the aerodynamics read (the engines are then evaluated first)
-        self.engine_outputs_used = [prop for prop, sym in outputs.items() if ca.depends_on(both_forces, sym)]
         self.fcs_declared = dict(found.fcs_declared)  # fcs_dynamics="states": the states the forces reach
         # with fcs_dynamics="states" a command may act through a flight-control state's rate only
         both = ca.vertcat(force, moment, *found.fcs_rates.values())
+        #: engine outputs the aerodynamics read (the engines are then evaluated first)
+        self.engine_outputs_used = [prop for prop, sym in outputs.items() if ca.depends_on(both, sym)]
         used = [k for k in COMMANDS if ca.depends_on(both, symbols[k])]
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
         self.lagged = [prop for prop in lag if ca.depends_on(both, lag[prop])]
@@ -348,7 +347,7 @@ class JSBSimAircraft(RigidBodyAircraft):
                                        self._eye_arm(fs.parameters))  # fmt: skip
             if "aero/cl-squared" in self.lagged:
                 current = self._evaluate(fs)[3].get(CL_SQUARED_NOW, self.data.document)
-                now["aero/cl-squared"] = accelerations.linear_in(current, fs.alpha_dot)
+                now["aero/cl-squared"] = current
             for prop in self.lagged:
                 name = accelerations.LAGGED[prop][0]
                 out[name] = (now[prop] - fs.extra_states[name]) / accelerations.LAG_TIME_S
@@ -385,14 +384,14 @@ class JSBSimAircraft(RigidBodyAircraft):
             out.update(accelerations.steady_values(self, state, controls))
         if self.fcs_declared:
             out.update(fcs_states.steady_values(self, state, controls, out))
-        if self.engines is None:
-            return out
-        x = ca.vertcat(*[out.get(n, state[n]) for n in self.state_names])  # with the settled states
-        u = ca.vertcat(*[controls[n] for n in self.control_names])
-        p = ca.DM(self.parameters.to_array({}))
-        fs, _ = self.flight_state(x, u, p, 0.0, 0.0)
-        resolver = self.jsbsim_forces(fs)[2]
-        return {**out, **self.engines.steady_states(resolver, self.engine_inputs(fs))}
+        if self.engines is not None:
+            x = ca.vertcat(*[out.get(n, state[n]) for n in self.state_names])  # with the settled states
+            u = ca.vertcat(*[controls[n] for n in self.control_names])
+            fs, _ = self.flight_state(x, u, ca.DM(self.parameters.to_array({})), 0.0, 0.0)
+            out.update(self.engines.steady_states(self.jsbsim_forces(fs)[2], self.engine_inputs(fs)))
+        if "aero/cl-squared" in self.lagged:  # last: the lift of the settled state
+            out["cl_squared"] = accelerations.steady_cl_squared(self, state, controls, out)
+        return out
 
     @property
     def label(self) -> str:
