@@ -19,7 +19,8 @@ from _timing import interleaved_medians, print_table, write_record
 
 import ocp
 from ocp.core.errors import ModelError
-from ocp.jsbsim.coverage import quiet_jsbsim_output
+from ocp.jsbsim import reference
+from ocp.jsbsim.reference import quiet_jsbsim_output
 
 FT, KT = 0.3048, 1852.0 / 3600.0
 #: aircraft, cruise speed (kt) and altitude (ft): those of checks.md for the c172x and the 737
@@ -27,14 +28,7 @@ AIRCRAFT = (("c172x", 100.0, 5000.0), ("737", 280.0, 20000.0), ("f16", 300.0, 10
 
 
 def jsbsim_cases(jsbsim, name: str, speed_kt: float, altitude_ft: float) -> dict:
-    with quiet_jsbsim_output():
-        fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-        fdm.set_debug_level(0)
-        fdm.load_model(name)
-        fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = speed_kt, altitude_ft, 0.0
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        fdm.run_ic()
+    fdm = reference.level_cruise(jsbsim.get_default_root_dir(), name, speed_kt, altitude_ft)
 
     def trim():
         with quiet_jsbsim_output():

@@ -82,19 +82,11 @@ def jsbsim_cases() -> dict:
     except ImportError:
         print("(jsbsim not installed: pip install jsbsim to compare with JSBSim's trim)")
         return {}
-    from ocp.jsbsim.coverage import quiet_jsbsim_output
+    from ocp.jsbsim.reference import level_cruise, quiet_jsbsim_output
 
     cases = {}
     for aircraft, speed_kt, alt_ft in (("f16", 502 / 1.68781, 1000.0), ("c172x", 100.0, 2000.0)):
-        with quiet_jsbsim_output():
-            fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-            fdm.set_debug_level(0)
-            fdm.load_model(aircraft)
-            fdm["ic/h-sl-ft"] = alt_ft
-            fdm["ic/vt-kts"] = speed_kt
-            fdm["ic/gamma-deg"] = 0.0
-            fdm.run_ic()
-            fdm["propulsion/set-running"] = -1
+        fdm = level_cruise(jsbsim.get_default_root_dir(), aircraft, speed_kt, alt_ft)
 
         def trim_once(fdm=fdm):
             with quiet_jsbsim_output():

@@ -3,9 +3,9 @@ trim with the weight its forces carry there."""
 
 from __future__ import annotations
 
-import math
-
 import pytest
+
+from ocp.jsbsim import reference
 
 try:
     import jsbsim
@@ -28,18 +28,9 @@ def jsbsim_trim(aircraft: str, speed_kt: float, altitude_ft: float):
     """``(fdm, scale)``: JSBSim's own level trim (``do_trim(1)``, engines running, as in checks.md)
     and the ratio of the weight its forces carry there (total force along the local vertical) to the
     mass times g0 — Earth's rotation and the weaker gravity aloft, which a flat-Earth model leaves out."""
-    fdm = jsbsim.FGFDMExec(jsbsim.get_default_root_dir())
-    fdm.set_debug_level(0)
-    fdm.load_model(aircraft)
-    fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = speed_kt, altitude_ft, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
+    fdm = reference.level_cruise(jsbsim.get_default_root_dir(), aircraft, speed_kt, altitude_ft)
     fdm.do_trim(1)
-    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
-    F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
-    down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
-    return fdm, -down / fdm["inertia/mass-slugs"] / (9.80665 / FT)
+    return fdm, reference.weight_ratio(fdm)
 
 
 _AXES = "".join(

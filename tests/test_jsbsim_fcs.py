@@ -16,7 +16,7 @@ import pytest
 from jsbsim_checks import jsbsim, needs_jsbsim, write_small_aircraft
 
 import ocp
-from ocp.jsbsim import accelerations, coverage
+from ocp.jsbsim import accelerations, coverage, reference
 from ocp.jsbsim.aircraft import COMMANDS
 
 ORDER_CHANNEL = """
@@ -54,7 +54,7 @@ def test_several_writers_and_a_held_pid_read_as_in_jsbsim(tmp_path):
         ORDER_FUNCTIONS,
     )
     model = ocp.load_model("jsbsim", aircraft="order", jsbsim_root=str(tmp_path))
-    with coverage.quiet_jsbsim_output():
+    with reference.quiet_jsbsim_output():
         fdm = jsbsim.FGFDMExec(str(tmp_path))
         fdm.set_debug_level(0)
         assert fdm.load_model("order")
@@ -62,7 +62,7 @@ def test_several_writers_and_a_held_pid_read_as_in_jsbsim(tmp_path):
     fdm["ic/vt-kts"], fdm["ic/h-sl-ft"] = 150.0, 3000.0
     for name, value in commands.items():
         fdm[COMMANDS[name][0]] = value
-    with coverage.quiet_jsbsim_output():
+    with reference.quiet_jsbsim_output():
         fdm.run_ic()
         fdm.run()
     x = {n: 0.0 for n in model.state_names}

@@ -17,7 +17,7 @@ from jsbsim_checks import jsbsim, needs_jsbsim, write_small_aircraft
 
 import ocp
 from ocp.core.errors import ModelError
-from ocp.jsbsim import coverage
+from ocp.jsbsim import reference
 
 COMPONENTS = {
     "fcs/lag": "<lag_filter name='fcs/lag'> <input> fcs/elevator-cmd-norm </input> <c1> 5 </c1> </lag_filter>",
@@ -39,7 +39,7 @@ STEP, DURATION = 0.5, 2.0  # elevator command step at t = 0, s
 
 def _jsbsim_step(root, dt: float) -> np.ndarray:
     """JSBSim's outputs of every component after each frame of a command step: rows (t, outputs)."""
-    with coverage.quiet_jsbsim_output():
+    with reference.quiet_jsbsim_output():
         fdm = jsbsim.FGFDMExec(str(root))
         fdm.set_debug_level(0)
         fdm.set_dt(dt)  # before loading: the filters compute their coefficients from it
@@ -140,7 +140,7 @@ def test_a_pid_without_input_keeps_its_derivative_term(tmp_path):
                "<pvdot> velocities/q-aero-rad_sec </pvdot> </pid>")  # fmt: skip
     write_small_aircraft(tmp_path, "damper", channel, "<property> fcs/damper </property>",
                          "<property value='0'> fcs/zero </property>")  # fmt: skip
-    with coverage.quiet_jsbsim_output():
+    with reference.quiet_jsbsim_output():
         fdm = jsbsim.FGFDMExec(str(tmp_path))
         fdm.set_debug_level(0)
         assert fdm.load_model("damper")

@@ -24,7 +24,6 @@ cruise for any wing loading, no per-aircraft tuning.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -36,6 +35,7 @@ import numpy as np
 
 from ocp.core.errors import OcpError, TrimError
 from ocp.core.units import FT, KT
+from ocp.jsbsim import reference
 
 ALTITUDE_FT = 5000.0
 CRUISE_LIFT_COEFFICIENTS = (0.4, 0.6, 0.8)  # tried in turn until one trims (slower each time)
@@ -64,117 +64,25 @@ def _first_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 
 
-@contextlib.contextmanager
-def quiet_jsbsim_output():
-    """JSBSim's C++ prints its banner, trim reports and the complaints of an aircraft's own
-    ``<output>`` and ``<input>`` directives (files it may not write, sockets already bound) to file
-    descriptors 1 and 2: send them to the null device meanwhile (Python's streams are flushed
-    first)."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    saved = [os.dup(1), os.dup(2)]
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
-    try:
-        yield
-    finally:
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (devnull, *saved):
-            os.close(fd)
-
-
-def _quiet_jsbsim(root):
-    """A JSBSim executive with its start-up banner kept off stdout."""
-    import jsbsim
-
-    with quiet_jsbsim_output():
-        fdm = jsbsim.FGFDMExec(str(root))
-    fdm.set_debug_level(0)
-    return fdm
-
-
-def _accelerations(fdm) -> tuple[float, float]:
-    lin = max(abs(fdm[f"accelerations/{c}dot-ft_sec2"]) for c in "uvw")
-    ang = max(abs(fdm[f"accelerations/{c}dot-rad_sec2"]) for c in "pqr")
-    return lin, ang
-
-
 def jsbsim_cruise(root, name: str, speed_kt: float, altitude_ft: float) -> dict:
     """JSBSim's own level trim (engines running): alpha, throttle, elevator, its accelerations and
     the ratio of the weight its forces carry to m g0."""
-    with quiet_jsbsim_output():
-        return _jsbsim_cruise(root, name, speed_kt, altitude_ft)
-
-
-def _jsbsim_cruise(root, name: str, speed_kt: float, altitude_ft: float) -> dict:
-    fdm = _quiet_jsbsim(root)
-    with quiet_jsbsim_output():
-        fdm.load_model(name)
-    fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = speed_kt, altitude_ft, 0.0
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    fdm.run_ic()
+    fdm = reference.level_cruise(root, name, speed_kt, altitude_ft)
     try:
-        with quiet_jsbsim_output():
+        with reference.quiet_jsbsim_output():
             fdm.do_trim(1)
     except Exception as exc:  # JSBSim's TrimFailureError and its other run-time errors
         return {"success": False, "reason": f"JSBSim's trim fails ({_first_line(exc)})"}
-    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
-    F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
-    down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
-    lin, ang = _accelerations(fdm)
+    lin, ang = reference.body_accelerations(fdm)
     return {
         "success": True,
         "alpha_deg": fdm["aero/alpha-deg"],
         "throttle": fdm["fcs/throttle-cmd-norm[0]"],
         "elevator": fdm["fcs/elevator-cmd-norm"] + fdm["fcs/pitch-trim-cmd-norm"],
-        "gravity_scale": -down / fdm["inertia/mass-slugs"] / (9.80665 / FT),
+        "gravity_scale": reference.weight_ratio(fdm),
         "linear_ft_s2": lin,
         "angular_rad_s2": ang,
     }
-
-
-def jsbsim_at_trim(root, name: str, model, point) -> tuple[float, float]:
-    """The largest body accelerations JSBSim computes with ``point`` (an ocp trim of ``model``) as
-    its initial condition, the engines at JSBSim's steady state for the trim's throttle."""
-    with quiet_jsbsim_output():
-        return _jsbsim_at_trim(root, name, model, point)
-
-
-def _jsbsim_at_trim(root, name: str, model, point) -> tuple[float, float]:
-    from ocp.jsbsim.aircraft import COMMANDS
-
-    fdm = _quiet_jsbsim(root)
-    with quiet_jsbsim_output():
-        fdm.load_model(name)
-    x, u = point.state, point.controls
-    V, a, b = x["V"] / FT, x["alpha"], x["beta"]
-    ic = {"ic/u-fps": V * math.cos(a) * math.cos(b), "ic/v-fps": V * math.sin(b),
-          "ic/w-fps": V * math.sin(a) * math.cos(b), "ic/p-rad_sec": x["p"], "ic/q-rad_sec": x["q"],
-          "ic/r-rad_sec": x["r"], "ic/phi-rad": x["phi"], "ic/theta-rad": x["theta"],
-          "ic/psi-rad": x["psi"], "ic/h-sl-ft": x["h"] / FT}  # fmt: skip
-    for key, val in ic.items():
-        fdm[key] = val
-    for control, (prop, *_rest) in COMMANDS.items():
-        if control in u:
-            fdm[prop] = u[control]
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    engines = model.engines.engines if model.engines is not None else []
-    for e in engines:
-        for kind, prop in (("throttle", "throttle-cmd-norm"), ("mixture", "mixture-cmd-norm"),
-                           ("propeller", "advance-cmd-norm")):  # fmt: skip
-            control = model.engines.control_name(kind, e)
-            if control in u:
-                fdm[f"fcs/{prop}[{e.index}]"] = u[control]
-    fdm.run_ic()
-    fdm.run_ic()  # positions and computed mixtures follow their commands one frame later
-    fdm.get_propulsion().get_steady_state()
-    fdm.run_ic()
-    fdm.run_ic()
-    return _accelerations(fdm)
 
 
 def _ocp_cruise(model, speed: float, altitude: float, mass: float | None = None):
@@ -261,7 +169,7 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
         row["reason"] = f"the trim at JSBSim's effective gravity fails ({_first_line(exc)})"
         return row
     try:
-        lin, ang = jsbsim_at_trim(root, name, model, scaled)
+        lin, ang = reference.at_trim(root, name, model, scaled)
     except Exception as exc:
         row["reason"] = f"JSBSim itself fails to run it ({_first_line(exc)})"
         return row

@@ -1,0 +1,108 @@
+"""JSBSim itself as the reference: an executive kept quiet, an aircraft at a level-cruise initial
+condition with its engines running, the weight its forces carry in a trim, its body accelerations,
+and an ocp trim set as its initial condition. Needs the ``jsbsim`` package (imported on use)."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+
+from ocp.core.units import FT
+
+G0_FT = 9.80665 / FT  # ft/s^2
+
+
+@contextlib.contextmanager
+def quiet_jsbsim_output():
+    """JSBSim's C++ prints its banner, trim reports and the complaints of an aircraft's own
+    ``<output>`` and ``<input>`` directives (files it may not write, sockets already bound) to file
+    descriptors 1 and 2: send them to the null device meanwhile (Python's streams are flushed
+    first)."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    saved = [os.dup(1), os.dup(2)]
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (devnull, *saved):
+            os.close(fd)
+
+
+def executive(root, name: str):
+    """A quiet JSBSim executive of the root folder ``root`` with the aircraft ``name`` loaded."""
+    import jsbsim
+
+    with quiet_jsbsim_output():
+        fdm = jsbsim.FGFDMExec(str(root))
+        fdm.set_debug_level(0)
+        fdm.load_model(name)
+    return fdm
+
+
+def level_cruise(root, name: str, speed_kt: float, altitude_ft: float):
+    """The aircraft at a level initial condition (true airspeed kt, altitude ft) with its engines
+    running: ready for ``do_trim(1)``."""
+    fdm = executive(root, name)
+    fdm["ic/vt-kts"], fdm["ic/h-sl-ft"], fdm["ic/gamma-deg"] = speed_kt, altitude_ft, 0.0
+    with quiet_jsbsim_output():
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm.run_ic()
+    return fdm
+
+
+def weight_ratio(fdm) -> float:
+    """The weight JSBSim's forces carry (total force along the local vertical) over m g0: its gravity
+    falls with altitude and its Earth rotates, which a flat-Earth model leaves out."""
+    th, ph = fdm["attitude/theta-rad"], fdm["attitude/phi-rad"]
+    F = [fdm[f"forces/fb{c}-total-lbs"] for c in "xyz"]
+    down = -math.sin(th) * F[0] + math.sin(ph) * math.cos(th) * F[1] + math.cos(ph) * math.cos(th) * F[2]
+    return -down / fdm["inertia/mass-slugs"] / G0_FT
+
+
+def body_accelerations(fdm) -> tuple[float, float]:
+    """The largest body acceleration, linear (ft/s^2) and angular (rad/s^2)."""
+    lin = max(abs(fdm[f"accelerations/{c}dot-ft_sec2"]) for c in "uvw")
+    ang = max(abs(fdm[f"accelerations/{c}dot-rad_sec2"]) for c in "pqr")
+    return lin, ang
+
+
+def at_trim(root, name: str, model, point) -> tuple[float, float]:
+    """The largest body accelerations JSBSim computes with ``point`` (an ocp trim of ``model``) as
+    its initial condition, the engines at JSBSim's steady state for the trim's throttle."""
+    from ocp.jsbsim.aircraft import COMMANDS
+
+    fdm = executive(root, name)
+    x, u = point.state, point.controls
+    V, a, b = x["V"] / FT, x["alpha"], x["beta"]
+    ic = {"ic/u-fps": V * math.cos(a) * math.cos(b), "ic/v-fps": V * math.sin(b),
+          "ic/w-fps": V * math.sin(a) * math.cos(b), "ic/p-rad_sec": x["p"], "ic/q-rad_sec": x["q"],
+          "ic/r-rad_sec": x["r"], "ic/phi-rad": x["phi"], "ic/theta-rad": x["theta"],
+          "ic/psi-rad": x["psi"], "ic/h-sl-ft": x["h"] / FT}  # fmt: skip
+    for key, val in ic.items():
+        fdm[key] = val
+    for control, (prop, *_rest) in COMMANDS.items():
+        if control in u:
+            fdm[prop] = u[control]
+    with quiet_jsbsim_output():
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        for e in model.engines.engines if model.engines is not None else []:
+            for kind, prop in (("throttle", "throttle-cmd-norm"), ("mixture", "mixture-cmd-norm"),
+                               ("propeller", "advance-cmd-norm")):  # fmt: skip
+                control = model.engines.control_name(kind, e)
+                if control in u:
+                    fdm[f"fcs/{prop}[{e.index}]"] = u[control]
+        fdm.run_ic()
+        fdm.run_ic()  # positions and computed mixtures follow their commands one frame later
+        fdm.get_propulsion().get_steady_state()
+        fdm.run_ic()
+        fdm.run_ic()
+    return body_accelerations(fdm)
