@@ -83,6 +83,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         self.data = JSBSimData(aircraft, jsbsim_root, fcs_dynamics, propulsion, engine_controls)
         self.engines = self.data.engines
         self._cache = None
+        self._first_pass = None  # (flight state, propulsion, resolver) when the engines ran first
         self.aircraft = str(aircraft)
         self.source = f"JSBSim aircraft '{self.data.title}' ({self.data.files.xml})"
         self.commands = self._used_commands()
@@ -292,7 +293,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         if self._cache is not None and self._cache[0] is fs:
             return self._cache[1]
         force_lbf, moment_lbfft, resolver = self.jsbsim_forces(fs)
-        first = getattr(self, "_first_pass", None)
+        first = self._first_pass
         if first is not None and first[0] is fs:  # the engines ran first (their outputs reach the forces)
             prop = first[1]
             for table in ("fcs_rates", "fcs_steady"):  # the states only the engines reach

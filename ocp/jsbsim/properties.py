@@ -10,6 +10,7 @@ ModelError naming it and where it is read; a definition that depends on itself i
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from collections.abc import Callable
@@ -89,18 +90,14 @@ class Resolver:
             raise node.error(f"the flight-control state '{name}' was not found when the model was built")
         return self.fcs_values[name]
 
+    @contextlib.contextmanager
     def building(self, order: int | None):
         """Context of the component of ``order`` being built (its reads are in its place in the frame)."""
-        resolver = self
-
-        class _Building:
-            def __enter__(self):
-                resolver._reading.append(order)
-
-            def __exit__(self, *exc):
-                resolver._reading.pop()
-
-        return _Building()
+        self._reading.append(order)
+        try:
+            yield
+        finally:
+            self._reading.pop()
 
     def _writer(self, name: str, node: Node) -> int:
         """Which of the components writing ``name`` a reader sees: in JSBSim's frame, the last one
