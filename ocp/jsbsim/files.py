@@ -113,13 +113,17 @@ def jsbsim_root(jsbsim_root: str | os.PathLike | None = None) -> Path:
             import jsbsim  # only to locate its data folder
         except ImportError:
             raise ModelError(
-                "no JSBSim root folder: give jsbsim_root=..., set the environment variable "
-                f"{ROOT_VARIABLE}, install the 'jsbsim' package, or give the path of an aircraft XML file"
+                "no JSBSim root folder: give jsbsim_root=... (--jsbsim-root DIR on the command line), set "
+                f"the environment variable {ROOT_VARIABLE}, install the 'jsbsim' package (pip install "
+                "'.[jsbsim]'), or give the path of an aircraft XML file"
             ) from None
         jsbsim_root = jsbsim.get_default_root_dir()
     root = Path(jsbsim_root).expanduser()
     if not (root / "aircraft").is_dir():
-        raise ModelError(f"JSBSim root folder '{root}' has no 'aircraft' sub-folder")
+        raise ModelError(
+            f"JSBSim root folder '{root}' has no 'aircraft' sub-folder; give the folder that holds "
+            "aircraft/, engine/ and systems/"
+        )
     return root
 
 
