@@ -1,12 +1,14 @@
-"""Are the shipped maneuvers flyable, and what does the smoothing cost? Each maneuver scenario is
-solved whole process (``ocp solve FILE --json --quiet``, timed from the command's start to its
-end), once as shipped and once with the control-rate regularization off (``[solve]
-regularization = 0``), interleaved. Per run: the objective (without the penalty), the penalty's
-value, the worst rate-limit violation on the dense grid (as a fraction of the limit), and per
-control its chattering ratio (total variation against the smoothed one's; 1 is smooth) and its
-largest node-to-node jump.
+"""Are the shipped maneuvers flyable, how fast are they, and what does the smoothing cost? Each
+maneuver scenario is solved whole process (``ocp solve FILE --json --quiet``, timed from the
+command's start to its end), interleaved: as shipped; with the control-rate regularization off
+(``[solve] regularization = 0``); and, as the baseline, with the NLP's derivatives taken from the
+whole NLP expanded to one SX graph (``[solve] expand = true``) instead of assembled from one node's
+derivatives (the default, :mod:`ocp.maneuvers.node_derivatives`). Per run: the time, NLP build and
+IPOPT time, the objective (without the penalty), the penalty's value, the worst rate-limit
+violation on the dense grid (as a fraction of the limit), and per control its chattering ratio
+(total variation against the smoothed one's; 1 is smooth) and its largest node-to-node jump.
 
-Run: ``python benchmarks/bench_flyable.py [--repeat 1] [--only NAME]``; writes
+Run: ``python benchmarks/bench_flyable.py [--repeat 3] [--only NAME]``; writes
 ``benchmarks/results/flyable.json``.
 Aims: rate limits within 1e-6 of their limit on the dense grid; the F-16 reversal under 3 s and the
 loop (from its automatic guess) under 10 s, whole process.
@@ -30,12 +32,15 @@ AIMS_S = {"f16_heading_reversal": 3.0, "f16_loop": 10.0}
 AIM_RATE = 1e-6
 
 
-def without_regularization(text: str) -> str:
-    """The scenario text with ``regularization = 0`` in its ``[task.solve]`` table."""
+def with_solve_option(text: str, line: str) -> str:
+    """The scenario text with ``line`` (``key = value``) in its ``[task.solve]`` table."""
     if "[task.solve]" in text:
-        return text.replace("[task.solve]", "[task.solve]\nregularization = 0", 1)
+        return text.replace("[task.solve]", f"[task.solve]\n{line}", 1)
     head, sep, rest = text.partition("\n[[task.phases]]")
-    return head + "\n[task.solve]\nregularization = 0\n" + sep + rest
+    return head + f"\n[task.solve]\n{line}\n" + sep + rest
+
+
+VARIANTS = {"shipped": None, "unregularized": "regularization = 0", "expanded": "expand = true"}
 
 
 def solve(path: Path) -> tuple[float, dict]:
@@ -59,6 +64,8 @@ def summary(seconds: float, result: dict) -> dict:
         "objective": result["objective"],
         "regularization": result.get("regularization", 0.0),
         "iterations": result["iterations"],
+        "build_time_s": result.get("build_time_s"),
+        "ipopt_time_s": result.get("solve_time_s"),
         "worst_rate_violation": max((c["worst_violation"] for c in checks), default=0.0),
         "chattering_ratio": {n: c["ratio"] for n, c in chatter.items()},
         "largest_jump": {n: c["largest_jump"] for n, c in chatter.items()},
@@ -68,30 +75,42 @@ def summary(seconds: float, result: dict) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=1)
+    parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--only", choices=SCENARIOS)
     args = parser.parse_args(argv)
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name in [args.only] if args.only else SCENARIOS:
             shipped = ROOT / "scenarios" / f"{name}.toml"
-            plain = Path(tmp) / f"{name}_unregularized.toml"
-            plain.write_text(without_regularization(shipped.read_text()))
-            runs = {"shipped": [], "unregularized": []}
+            files = {}
+            for kind, line in VARIANTS.items():
+                files[kind] = shipped if line is None else Path(tmp) / f"{name}_{kind}.toml"
+                if line is not None:
+                    files[kind].write_text(with_solve_option(shipped.read_text(), line))
+            runs = {kind: [] for kind in VARIANTS}
             for _ in range(args.repeat):  # interleaved
-                runs["shipped"].append(summary(*solve(shipped)))
-                runs["unregularized"].append(summary(*solve(plain)))
+                for kind, path in files.items():
+                    runs[kind].append(summary(*solve(path)))
             results[name] = {
-                kind: {**rs[-1], "seconds": statistics.median(r["seconds"] for r in rs)}
+                kind: {
+                    **rs[-1],
+                    "seconds": statistics.median(r["seconds"] for r in rs),
+                    "build_time_s": statistics.median(r["build_time_s"] or 0.0 for r in rs),
+                    "ipopt_time_s": statistics.median(r["ipopt_time_s"] or 0.0 for r in rs),
+                }
                 for kind, rs in runs.items()
             }
     print(
-        f"\n{'scenario':<22} {'run':<14} {'time':>8} {'ok':>3} {'objective':>13} {'penalty':>9} {'rate viol.':>10}"
+        f"\n{'scenario':<22} {'run':<14} {'time':>8} {'ratio':>6} {'build':>7} {'IPOPT':>7} {'iter':>5} {'ok':>3} "
+        f"{'objective':>13} {'penalty':>9} {'rate viol.':>10}"
     )
     for name, r in results.items():
+        base = r["expanded"]["seconds"]
         for kind, s in r.items():
-            print(f"{name:<22} {kind:<14} {s['seconds']:>7.2f}s {'yes' if s['success'] else 'NO':>3} "
+            print(f"{name:<22} {kind:<14} {s['seconds']:>7.2f}s {s['seconds'] / base:>6.2f} {s['build_time_s']:>6.2f}s "
+                  f"{s['ipopt_time_s']:>6.2f}s {s['iterations']:>5} {'yes' if s['success'] else 'NO':>3} "
                   f"{s['objective']:>13.8g} {s['regularization']:>9.2e} {s['worst_rate_violation']:>10.2e}")  # fmt: skip
+    print("ratio: time over the baseline's (expand = true: the whole NLP expanded to one SX graph)")
     print(
         "\ncontrol smoothness (chattering ratio, 1 = smooth; largest node-to-node jump), shipped vs unregularized"
     )

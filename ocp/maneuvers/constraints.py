@@ -120,7 +120,7 @@ class ConstraintSet:
     def add_phase(self, L) -> None:
         """The blocks of one phase (a :class:`ocp.maneuvers.nlp.PhaseLayout`)."""
         m, ph, tr = self.model, L.phase, L.tr
-        defect = ca.mtimes(L.X, tr.A.T) - L.T * ca.mtimes(L.F, tr.B.T)
+        defect = ca.mtimes(L.X, tr.A.T) - ca.mtimes(L.TF, tr.B.T)  # TF: duration x derivatives
         self._add("dynamics defect", L, m.state_names, defect, 0.0, 0.0, L.sx, tr.defect_nodes)
         outs = [n for n in ph.path_bounds if ph.kind_of(n) == "output"]
         if outs:

@@ -22,6 +22,7 @@ from ocp.core.limits import MANEUVER_WALL_TIME_S
 from ocp.maneuvers.constraints import ConstraintSet
 from ocp.maneuvers.guess import duration_guess, phase_guess
 from ocp.maneuvers.iterations import IterationMonitor
+from ocp.maneuvers.node_derivatives import NodeBlock, NodeDerivatives, node_function
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT, rate_penalty
 from ocp.maneuvers.solution import ManeuverSolution, PhaseTrajectory
 
@@ -36,7 +37,6 @@ WARM_START_OPTIONS = {
     "warm_start_mult_bound_push": 1e-9,
     "mu_init": 1e-6,
 }
-EXPAND_LIMIT = 100_000  # nodes x dynamics instructions up to which the NLP is expanded to SX
 
 
 class PhaseLayout:
@@ -61,9 +61,17 @@ class PhaseLayout:
         self.Ue = ca.mtimes(self.U, tr.E) if nu else ca.MX(0, M)
         self.P = ca.repmat(nlp.P, 1, M)
         self.t = t0 + self.T * ca.DM(tr.nodes).T
-        # one mapped call gives the derivatives and the outputs: the two share their expressions
-        # (air data, forces), which are then evaluated once per node
-        self.F, self._Y = model.dynamics_and_outputs.map(M)(self.X, self.Ue, self.P)
+        if nlp.derivatives == "nodes":
+            # a symbol stands for the node outputs (duration x derivatives over outputs); the NLP's
+            # derivatives are assembled from one node's (ocp.maneuvers.node_derivatives)
+            self.node_symbol = ca.MX.sym(f"{phase.name}_O", nx + len(model.outputs), M)
+            self.TF, self._Y = self.node_symbol[:nx, :], self.node_symbol[nx:, :]
+            self.node_inputs = ca.vertcat(self.X, self.Ue, ca.repmat(self.T, 1, M))
+        else:
+            # one mapped call gives the derivatives and the outputs: the two share their
+            # expressions (air data, forces), which are then evaluated once per node
+            F, self._Y = model.dynamics_and_outputs.map(M)(self.X, self.Ue, self.P)
+            self.TF = self.T * F
         self.x_lo, self.x_hi = nlp.path_bounds(phase, model.states, M)
         self.u_lo, self.u_hi = nlp.path_bounds(phase, model.controls, Mu)
         self.model_u_lo, self.model_u_hi = self.u_lo[:, 0].copy(), self.u_hi[:, 0].copy()
@@ -95,6 +103,7 @@ class ManeuverNLP:
         self.options = options
         self.p_value = model.parameter_array(maneuver.parameters)
         self.P = ca.MX.sym("p", len(model.parameters))
+        self.derivatives = self._derivative_mode()
         self.constraints = ConstraintSet(model, maneuver, self.scale)
         self.layouts: list[PhaseLayout] = []
         t0 = maneuver.t0
@@ -111,9 +120,15 @@ class ManeuverNLP:
         self.regularization_weight = getattr(maneuver, "regularization", DEFAULT_WEIGHT)
         J_reg = rate_penalty(self.layouts, self.regularization_weight, J_ref)
         w = [ca.vertcat(ca.vec(L.Xs), ca.vec(L.Us), L.Ts) for L in self.layouts]
-        g = self.constraints.g
-        nlp = {"x": ca.vertcat(*w), "p": self.P, "f": (self.J + J_reg) / J_ref, "g": g}
-        self.J_function = ca.Function("objective", [nlp["x"], self.P], [self.J, J_reg])
+        w, g, f = ca.vertcat(*w), self.constraints.g, (self.J + J_reg) / J_ref
+        self._derivative_options = {}
+        if self.derivatives == "nodes":
+            blocks = [NodeBlock(L.node_inputs, L.node_symbol, L.P) for L in self.layouts]
+            nodes = NodeDerivatives(node_function(model), w, self.P, blocks, [f, g, self.J, J_reg])
+            f, g, self.J, J_reg = nodes.outputs
+            self._derivative_options = nodes.options()
+        nlp = {"x": w, "p": self.P, "f": f, "g": g}
+        self.J_function = ca.Function("objective", [w, self.P], [self.J, J_reg])
         self.monitor = None
         if progress is not None:
             self.monitor = IterationMonitor("iterations", progress, J_ref, {"mesh": mesh_index})
@@ -193,7 +208,13 @@ class ManeuverNLP:
         }
         ipopt.update(extra or {})
         ipopt.update(o["ipopt"])
-        opts = {"ipopt": ipopt, "print_time": False, "expand": self._expand(), "error_on_fail": False}
+        opts = {
+            "ipopt": ipopt,
+            "print_time": False,
+            "expand": self.derivatives == "expand",
+            "error_on_fail": False,
+            **self._derivative_options,
+        }
         if self.monitor is not None:
             opts["iteration_callback"] = self.monitor
         try:
@@ -201,16 +222,17 @@ class ManeuverNLP:
         except RuntimeError as exc:
             raise InputError(f"cannot build the IPOPT solver: {str(exc).splitlines()[-1]}") from None
 
-    def _expand(self) -> bool:
-        """Expand the NLP to SX (fast evaluation) unless its size makes the symbolic derivatives
-        costlier to build than they save; ``expand`` in the options overrides."""
+    def _derivative_mode(self) -> str:
+        """How the NLP's derivatives are built: ``"nodes"`` (assembled from one node's symbolic
+        derivatives, mapped: fast to build and to evaluate; the default for SX models),
+        ``"expand"`` (the whole NLP expanded to one SX graph and differentiated; ``expand=True``)
+        or ``"mx"`` (CasADi's MX derivatives; ``expand=False``, and models that are not SX)."""
         m = self.model
-        possible = m.dynamics.is_a("SXFunction") and m.output_function.is_a("SXFunction")
+        possible = all(f.is_a("SXFunction") for f in (m.dynamics, m.output_function, m.dynamics_and_outputs))
         choice = self.options.get("expand")
-        if choice is not None:
-            return bool(choice) and possible
-        nodes = sum(L.tr.num_nodes for L in self.layouts)
-        return possible and nodes * m.dynamics.n_instructions() <= EXPAND_LIMIT
+        if not possible or choice is False:
+            return "mx"
+        return "expand" if choice else "nodes"
 
     def _bounds(self):
         lbx, ubx = [], []

@@ -8,6 +8,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Protocol
 
+from ocp.core.cache import cached
 from ocp.core.errors import InputError, UnknownNameError
 from ocp.core.model import Model
 from ocp.maneuvers.collocation import TRANSCRIPTIONS
@@ -70,9 +71,12 @@ class Expression:
 def position_states(model) -> list[str]:
     """States the dynamics do not depend on (north, east, range): a trim point leaves them free in
     final conditions and in phases that continue a previous one."""
-    sp = model.dynamics.sparsity_jac(0, 0)
-    colind = sp.colind()
-    return [n for j, n in enumerate(model.state_names) if colind[j + 1] == colind[j]]
+
+    def find() -> list[str]:
+        colind = model.dynamics.sparsity_jac(0, 0).colind()
+        return [n for j, n in enumerate(model.state_names) if colind[j + 1] == colind[j]]
+
+    return list(cached(model, "position_states", find))
 
 
 class Phase:

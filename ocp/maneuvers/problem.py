@@ -300,8 +300,12 @@ class Maneuver:
         solver_tolerance : float, default 1e-8
             IPOPT's ``tol``
         expand : bool, optional
-            evaluate the NLP as one SX graph (fast iterations, slower to build); by default for
-            NLPs up to a moderate size
+            how the NLP's exact derivatives are built. By default (None) they are assembled from
+            one node's symbolic Jacobian and Hessian of the model, mapped over the nodes (fast to
+            build and to evaluate; :mod:`ocp.maneuvers.node_derivatives`); True expands the whole
+            NLP to one SX graph and differentiates it (the same values, seconds to build for a
+            large model); False uses CasADi's MX derivatives (also the choice for models that are
+            not SX)
         ipopt : dict, optional
             further IPOPT options by name
         accuracy : float, default 0.1
