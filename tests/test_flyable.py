@@ -36,9 +36,9 @@ def test_bernstein_coefficients_bound_the_derivative_everywhere(degree):
             assert max(abs(b.max() - derivative.max()), abs(b.min() - derivative.min())) < 1e-9
 
 
-def _rest_to_rest(rate=4.0, weight=None):
+def _rest_to_rest(rate=4.0, weight=None, intervals=12):
     m = Maneuver(DoubleIntegrator())
-    ph = m.add_phase("move", duration=(0.5, 10.0), intervals=12)
+    ph = m.add_phase("move", duration=(0.5, 10.0), intervals=intervals)
     ph.initial(x=0.0, v=0.0).final(x=1.0, v=0.0)
     ph.rate_limits(u=rate)
     m.minimize_time()
@@ -91,6 +91,26 @@ def test_chattering_measure_flags_a_zig_zag(limited):
         ph.U = saved
     assert zigzag["chattering"] and zigzag["ratio"] > CHATTER_RATIO
     assert zigzag["largest_jump"] > smooth["largest_jump"] + 0.5
+
+
+def test_a_quick_smooth_swing_is_not_chattering():
+    """A control that swings fast but smoothly (a sine of three mesh intervals' period on a mesh of
+    40, as a roll reversal's aileron) keeps its variation under the two-node average: not
+    chattering; a node-to-node zig-zag on the same mesh is."""
+    solution = _rest_to_rest(intervals=40).solve()
+    ph = solution.phases[0]
+    tr = ph.transcription
+    saved = ph.U.copy()
+    s = np.asarray(tr.control_nodes, dtype=float)
+    try:
+        ph.U = 0.8 * np.sin(2 * np.pi * s * tr.intervals / 3)[None, :]
+        swing = solution.chattering()["u"]
+        ph.U = saved + 0.05 * (-1.0) ** np.arange(saved.shape[1])
+        zigzag = solution.chattering()["u"]
+    finally:
+        ph.U = saved
+    assert not swing["chattering"] and swing["ratio"] < 1.3, swing
+    assert zigzag["chattering"], zigzag
 
 
 def test_regularization_is_small_reported_and_can_be_turned_off(limited):

@@ -5,9 +5,11 @@ polynomial on every interval, which bounds it on the whole interval; :func:`rate
 this after the solve on a dense grid (the interpolating polynomials themselves, not the nodes).
 
 :func:`chattering` compares each control's total variation with that of its smoothed version (a
-centred moving average over a twentieth of the phase): a smooth control has a ratio near 1, a
-control that zig-zags from node to node a ratio of several. The largest node-to-node jump is given
-beside it, in the control's unit.
+centred moving average over two control-node spacings, the period of a node-to-node zig-zag,
+which it removes): a control that zig-zags from node to node loses most of its variation to that
+average and has a ratio of several; a smooth control, even one that swings quickly over a few
+intervals as in a roll reversal, keeps it and has a ratio near 1. The largest node-to-node jump is given beside it, in the control's
+unit.
 """
 
 from __future__ import annotations
@@ -84,6 +86,12 @@ def _smoothed(values: np.ndarray, window: int) -> np.ndarray:
     return np.convolve(padded, kernel, mode="valid")
 
 
+def _node_window(transcription, points_per_interval: int) -> int:
+    """Samples in two control-node spacings (odd, so that the average is centred)."""
+    nodes_per_interval = float(np.mean(transcription.degrees)) if transcription.name == "lgr" else 1.0
+    return 2 * max(1, round(points_per_interval / nodes_per_interval)) + 1
+
+
 def chattering(solution, points_per_interval: int = 10) -> dict[str, dict]:
     """Per control over the whole maneuver: ``total_variation``, that of the smoothed control,
     their ``ratio`` (1 for a smooth control), ``chattering`` (ratio above :data:`CHATTER_RATIO`)
@@ -96,7 +104,7 @@ def chattering(solution, points_per_interval: int = 10) -> dict[str, dict]:
         jump = 0.0
         for phase, (_, _, u) in zip(solution.phases, samples, strict=True):
             values = u[i]
-            window = max(3, round(values.size / 20))
+            window = _node_window(phase.transcription, points_per_interval)
             tv += _total_variation(values)
             tv_smooth += _total_variation(_smoothed(values, window))
             if phase.U.shape[1] > 1:
