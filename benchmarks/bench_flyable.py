@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import subprocess
 import sys
@@ -40,19 +41,35 @@ def with_solve_option(text: str, line: str) -> str:
     return head + f"\n[task.solve]\n{line}\n" + sep + rest
 
 
-VARIANTS = {"shipped": None, "unregularized": "regularization = 0", "expanded": "expand = true"}
+#: run -> (line added to [task.solve], OCP_COMPILED_NODES); "shipped" uses the compiled node
+#: functions from the cache, "virtual machine" the same NLP on CasADi's virtual machine
+VARIANTS = {
+    "shipped": (None, "auto"),
+    "virtual machine": (None, "0"),
+    "unregularized": ("regularization = 0", "auto"),
+    "expanded": ("expand = true", "0"),
+}
 
 
-def solve(path: Path) -> tuple[float, dict]:
+def solve(path: Path, compiled: str = "auto") -> tuple[float, dict]:
+    env = {**os.environ, "OCP_COMPILED_NODES": compiled}
     start = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-m", "ocp", "solve", str(path), "--json", "--quiet"],
-        capture_output=True, text=True, cwd=tempfile.gettempdir(), timeout=1200,
+        capture_output=True, text=True, cwd=tempfile.gettempdir(), timeout=1200, env=env,
     )  # fmt: skip
     seconds = time.perf_counter() - start
     if not done.stdout.strip():
         raise SystemExit(f"{path.name}: no result ({done.stderr.strip()[-300:]})")
     return seconds, json.loads(done.stdout)
+
+
+def wait_for_compilation(cache: Path, timeout: float = 300.0) -> None:
+    """Until the background compilation a solve started has finished (its work folders gone)."""
+    deadline = time.monotonic() + timeout
+    time.sleep(0.5)
+    while any(cache.glob("nodes-*/")) and time.monotonic() < deadline:
+        time.sleep(0.5)
 
 
 def summary(seconds: float, result: dict) -> dict:
@@ -78,19 +95,25 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--only", choices=SCENARIOS)
     args = parser.parse_args(argv)
-    results = {}
+    results, first_runs = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
+        cache = Path(tmp) / "cache"
+        os.environ["OCP_CACHE_DIR"] = str(cache)  # an empty cache of the run's own
         for name in [args.only] if args.only else SCENARIOS:
             shipped = ROOT / "scenarios" / f"{name}.toml"
             files = {}
-            for kind, line in VARIANTS.items():
-                files[kind] = shipped if line is None else Path(tmp) / f"{name}_{kind}.toml"
+            for kind, (line, _) in VARIANTS.items():
+                files[kind] = shipped if line is None else Path(tmp) / f"{name}_{kind.replace(' ', '_')}.toml"
                 if line is not None:
                     files[kind].write_text(with_solve_option(shipped.read_text(), line))
+            # the first solve of the model: nothing compiled yet; it starts the compilation
+            first_runs[name] = summary(*solve(shipped))
+            wait_for_compilation(cache)
             runs = {kind: [] for kind in VARIANTS}
             for _ in range(args.repeat):  # interleaved
                 for kind, path in files.items():
-                    runs[kind].append(summary(*solve(path)))
+                    runs[kind].append(summary(*solve(path, VARIANTS[kind][1])))
+                wait_for_compilation(cache)  # the unregularized NLP's own node functions
             results[name] = {
                 kind: {
                     **rs[-1],
@@ -100,17 +123,23 @@ def main(argv=None) -> int:
                 }
                 for kind, rs in runs.items()
             }
+            results[name]["first run"] = first_runs[name]
     print(
-        f"\n{'scenario':<22} {'run':<14} {'time':>8} {'ratio':>6} {'build':>7} {'IPOPT':>7} {'iter':>5} {'ok':>3} "
+        f"\n{'scenario':<22} {'run':<16} {'time':>8} {'ratio':>6} {'build':>7} {'IPOPT':>7} {'iter':>5} {'ok':>3} "
         f"{'objective':>13} {'penalty':>9} {'rate viol.':>10}"
     )
     for name, r in results.items():
         base = r["expanded"]["seconds"]
         for kind, s in r.items():
-            print(f"{name:<22} {kind:<14} {s['seconds']:>7.2f}s {s['seconds'] / base:>6.2f} {s['build_time_s']:>6.2f}s "
+            print(f"{name:<22} {kind:<16} {s['seconds']:>7.2f}s {s['seconds'] / base:>6.2f} {s['build_time_s']:>6.2f}s "
                   f"{s['ipopt_time_s']:>6.2f}s {s['iterations']:>5} {'yes' if s['success'] else 'NO':>3} "
                   f"{s['objective']:>13.8g} {s['regularization']:>9.2e} {s['worst_rate_violation']:>10.2e}")  # fmt: skip
-    print("ratio: time over the baseline's (expand = true: the whole NLP expanded to one SX graph)")
+    print(
+        "ratio: time over the baseline's (expanded: the whole NLP expanded to one SX graph, the NLP's"
+        " derivatives before node derivatives); shipped: node derivatives, compiled, from the cache;"
+        " virtual machine: node derivatives on CasADi's VM; first run: shipped, with nothing"
+        " compiled yet (it starts the compilation)"
+    )
     print(
         "\ncontrol smoothness (chattering ratio, 1 = smooth; largest node-to-node jump), shipped vs unregularized"
     )

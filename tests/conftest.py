@@ -23,6 +23,10 @@ if "OCP_CACHE_DIR" not in os.environ:
     import tempfile
 
     os.environ["OCP_CACHE_DIR"] = tempfile.mkdtemp(prefix="ocp-test-cache-")
+# Maneuvers solve on CasADi's virtual machine here: by default every solve of a new model would
+# start a compilation in the background, which would outlive the tests and share their cores.
+# tests/test_compiled_nodes.py tests the compiled node functions in each mode.
+os.environ.setdefault("OCP_COMPILED_NODES", "0")
 
 # ruff: noqa: E402
 import casadi as ca

@@ -27,6 +27,9 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ocp.core.cache import cached
+from ocp.maneuvers.compiled_nodes import evaluator, plan
+
 #: threads that evaluate the nodes of one phase (the node functions are pure SX, safe to share)
 NODE_THREADS = max(1, min(os.cpu_count() or 1, 4))
 
@@ -48,13 +51,28 @@ class NodeBlock:
 
 def node_function(model) -> ca.Function:
     """``phi(v, p) -> o``: at one node, ``v = (x, u, T)``, ``o = (T f, y)``: the state derivatives
-    times the phase duration T (s) over the outputs."""
-    x = ca.SX.sym("x", len(model.states))
-    u = ca.SX.sym("u", len(model.controls))
-    T = ca.SX.sym("T")
-    p = ca.SX.sym("p", len(model.parameters))
-    f, y = model.dynamics_and_outputs(x, u, p)
-    return ca.Function("node", [ca.vertcat(x, u, T), p], [ca.vertcat(T * f, y)])
+    times the phase duration T (s) over the outputs (an SX Function, built once per model)."""
+
+    def build() -> ca.Function:
+        x = ca.SX.sym("x", len(model.states))
+        u = ca.SX.sym("u", len(model.controls))
+        T = ca.SX.sym("T")
+        p = ca.SX.sym("p", len(model.parameters))
+        f, y = model.dynamics_and_outputs(x, u, p)
+        return ca.Function("node", [ca.vertcat(x, u, T), p], [ca.vertcat(T * f, y)])
+
+    return cached(model, "node_function", build)
+
+
+def node_evaluators(model, rows: list[int]) -> tuple[ca.Function, ca.Function]:
+    """The node's Jacobian and Lagrangian Hessian for the outputs ``rows`` as they are evaluated:
+    compiled where the cache holds them (:mod:`ocp.maneuvers.compiled_nodes`)."""
+
+    def build():
+        jac, hess = _node_derivatives(node_function(model), rows)
+        return (jac, plan(jac)), (hess, plan(hess))
+
+    return tuple(evaluator(fn, how) for fn, how in cached(model, ("node_derivatives", tuple(rows)), build))
 
 
 class NodeDerivatives:
@@ -66,11 +84,14 @@ class NodeDerivatives:
     are the NLP's objective and constraints.
     """
 
-    def __init__(self, phi: ca.Function, w: ca.MX, p: ca.MX, blocks: list[NodeBlock], outer_outputs: list):
-        self.phi, self.w, self.p, self.blocks = phi, w, p, blocks
+    def __init__(self, model, w: ca.MX, p: ca.MX, blocks: list[NodeBlock], outer_outputs: list):
+        self.phi = phi = node_function(model)
+        self.w, self.p, self.blocks = w, p, blocks
         no = phi.size1_out(0)
         z = ca.vertcat(*[ca.vec(b.symbol) for b in blocks])
         outer = ca.Function("outer", [w, p, z], outer_outputs).expand()
+        # the NLP's own f and g stay differentiable (nlpsol builds derivatives of them), so they
+        # evaluate the symbolic node function; the derivative functions may use compiled ones
         self.z_real = ca.vertcat(
             *[ca.vec(_mapped(phi, b.inputs.shape[1])(b.inputs, b.params)) for b in blocks]
         )
@@ -97,7 +118,7 @@ class NodeDerivatives:
             iz += [offset + j * no + int(r) for j in range(M) for r in rows]
             offset += no * M
         self.A = [_constant_jacobian(ca.vec(b.inputs), w, p) for b in blocks]
-        self._node = [_node_derivatives(phi, rows) for rows in self.rows]
+        self._node = [node_evaluators(model, rows) for rows in self.rows]
 
         lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", ng)
         lag = lam_f * fo + ca.dot(lam_g, go)

@@ -1,0 +1,172 @@
+"""The node functions of a maneuver NLP compiled to C and kept in the cache on disk.
+
+The NLP's derivatives are one node's Jacobian and Lagrangian Hessian mapped over the nodes
+(:mod:`ocp.maneuvers.node_derivatives`). Compiled, they evaluate about ten times faster than in
+CasADi's virtual machine (the F-16's Hessian at 121 nodes: 1.2 ms against 13 ms), which is much of
+an IPOPT iteration. Compiling takes seconds (about 5 s for the F-16's two functions), more than
+one solve wins back, and a compiler running beside a solve slows it by as much (the two share the
+machine's cores and caches). So by default (``OCP_COMPILED_NODES=auto``) a solve uses the compiled
+functions when the cache holds them; when it does not, the solve runs on the virtual machine and,
+once it has finished, starts their compilation in a process of its own (at the lowest priority;
+it finishes even when this process ends), so that the next solve of the same model, in this
+process or another, is the faster one. ``OCP_COMPILED_NODES=1`` compiles first and waits; ``0``
+turns compilation off.
+
+A library's file name is a hash of its C source, of CasADi's version and of the compiler command,
+so a changed model or option compiles anew and nothing stale is loaded; a library is written under
+a temporary name and renamed, so a reader never sees a half-written one. Without a compiler, or
+when the cache folder is not writable or a build fails, the virtual machine serves.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import hashlib
+import json
+import os
+import shlex
+import subprocess
+import sys
+import tempfile
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+
+from ocp.core.errors import CodegenError
+
+FLAGS = ["-O1", "-fPIC", "-shared"]
+_LOCK = threading.Lock()
+_PENDING: dict[str, Build] = {}  # library path -> what to compile once the solve is done
+_STARTED: set[str] = set()
+
+
+@dataclass(frozen=True)
+class Build:
+    """What compiling one function takes: the function, the library to write, the compiler."""
+
+    function: ca.Function
+    library: Path
+    compiler: tuple[str, ...]
+
+
+def mode() -> str:
+    """``auto`` (the default), ``wait`` or ``off`` from ``OCP_COMPILED_NODES``."""
+    text = os.environ.get("OCP_COMPILED_NODES", "auto").strip().lower()
+    if text in ("0", "off", "no", "false"):
+        return "off"
+    return "wait" if text in ("1", "on", "yes", "true", "wait") else "auto"
+
+
+def plan(fn: ca.Function) -> Build | None:
+    """Where ``fn``'s library lives and how it is built (None: compilation off or impossible)."""
+    if mode() == "off":
+        return None
+    try:
+        from ocp.ccode.compiled import find_compiler
+        from ocp.steady.compiled_trim import cache_dir
+
+        compiler = tuple(find_compiler())
+        folder = cache_dir()
+        folder.mkdir(parents=True, exist_ok=True)
+        if not os.access(folder, os.W_OK | os.X_OK):
+            return None
+        digest = hashlib.sha256(_source(fn).encode())
+    except (CodegenError, OSError, RuntimeError):
+        return None
+    digest.update("\0".join([ca.__version__, repr(compiler), os.environ.get("CFLAGS", "")]).encode())
+    return Build(fn, folder / f"nodes-{fn.name()}-{digest.hexdigest()[:24]}.so", compiler)
+
+
+def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
+    """``fn`` compiled when its library is in the cache (built now under
+    ``OCP_COMPILED_NODES=1``); otherwise ``fn`` itself, and its build is queued for
+    :func:`start_pending`."""
+    if build is None:
+        return fn
+    if not build.library.exists():
+        if mode() == "wait":
+            try:
+                _build_now(build)
+            except (CodegenError, OSError):
+                return fn
+        else:
+            with _LOCK:
+                if str(build.library) not in _STARTED:
+                    _PENDING[str(build.library)] = build
+            return fn
+    try:
+        return ca.external(fn.name(), str(build.library))
+    except RuntimeError:
+        return fn
+
+
+def start_pending() -> None:
+    """Start compiling the queued libraries in one detached low-priority process."""
+    with _LOCK:
+        builds = [b for key, b in _PENDING.items() if key not in _STARTED]
+        _STARTED.update(_PENDING)
+        _PENDING.clear()
+    if not builds:
+        return
+    jobs = []
+    for build in builds:
+        try:
+            work = Path(tempfile.mkdtemp(prefix="nodes-", dir=build.library.parent))
+            source = work / "nodes.c"
+            source.write_text(_source(build.function))
+        except (OSError, RuntimeError):
+            continue
+        built = work / build.library.name
+        jobs.append([str(work), str(built), str(build.library), *_command(build.compiler, source, built)])
+    if not jobs:
+        return
+    script = (
+        "import json, os, shutil, subprocess, sys\n"
+        "os.nice(19)\n"
+        "for work, built, library, *command in json.loads(sys.argv[1]):\n"
+        "    try:\n"
+        "        done = subprocess.run(command, cwd=work, capture_output=True)\n"
+        "        if done.returncode == 0 and os.path.exists(built):\n"
+        "            os.replace(built, library)\n"
+        "    finally:\n"
+        "        shutil.rmtree(work, ignore_errors=True)\n"
+    )
+    with contextlib.suppress(OSError):
+        subprocess.Popen(
+            [sys.executable, "-c", script, json.dumps(jobs)],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,  # not interrupted with this process: it only fills the cache
+        )
+
+
+atexit.register(start_pending)  # what a process queued and did not start (an interrupted solve)
+
+
+def _source(fn: ca.Function) -> str:
+    with tempfile.TemporaryDirectory() as work:
+        generator = ca.CodeGenerator(f"{fn.name()}.c", {"with_header": False})
+        generator.add(fn)
+        return Path(generator.generate(work + os.sep)).read_text()
+
+
+def _command(compiler, source: Path, output: Path) -> list[str]:
+    flags = shlex.split(os.environ.get("CFLAGS", ""))
+    return [*compiler, *FLAGS, *flags, "-o", str(output), str(source), "-lm"]
+
+
+def _build_now(build: Build) -> None:
+    """Compile into a temporary file beside the library, then rename it onto the library."""
+    from ocp.ccode.compiled import run_compiler
+
+    with tempfile.TemporaryDirectory(dir=build.library.parent) as work:
+        source = Path(work) / "nodes.c"
+        source.write_text(_source(build.function))
+        built = Path(work) / build.library.name
+        command = _command(build.compiler, source, built)
+        run_compiler(command, Path(work), built, "the maneuver's node functions")
+        os.replace(built, build.library)
