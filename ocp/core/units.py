@@ -50,6 +50,7 @@ UNITS: dict[str, tuple[float, str]] = {
     "rad/s": (1.0, "rate"),
     "deg/s": (DEG, "rate"),
     "s": (1.0, "time"),
+    "ms": (1e-3, "time"),
     "min": (60.0, "time"),
     "h": (3600.0, "time"),
     "kg": (1.0, "mass"),

@@ -148,6 +148,32 @@ def _named(model: Model, table, where: str, rate: bool = False) -> dict:
     return out
 
 
+def actuated_model(model: Model, table) -> Model:
+    """``model`` with the actuators of a task's ``actuators`` table (name = { time_constant = "50ms",
+    rate_limit = "60deg/s" }), or ``model`` itself when there is none."""
+    if table is None:
+        return model
+    from ocp.maneuvers.actuators import with_actuators
+
+    specs = {}
+    for name, spec in _check_keys(table, model.control_names, "actuators").items():
+        spec = _check_keys(spec, ("time_constant", "rate_limit"), f"actuators.{name}")
+        if "time_constant" not in spec:
+            raise ScenarioError(f'actuators.{name} needs a time_constant (e.g. "50ms")')
+        unit = model.controls[name].unit
+        specs[name] = {
+            "time_constant": _quantity(spec["time_constant"], "s", f"actuators.{name}.time_constant")
+        }
+        if "rate_limit" in spec:
+            specs[name]["rate_limit"] = _quantity(
+                spec["rate_limit"], f"{unit}/s", f"actuators.{name}.rate_limit"
+            )
+    try:
+        return with_actuators(model, specs)
+    except InputError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
 def _trim(trim_points: Mapping, name, where: str):
     if not isinstance(name, str) or name not in trim_points:
         raise UnknownNameError(f"trim point ({where})", str(name), sorted(trim_points))
@@ -280,7 +306,9 @@ def _objective(problem: Maneuver, model: Model, entry, trim_points) -> None:
     elif kind == "control_effort":
         reference = e.get("reference")
         if isinstance(reference, str):
-            reference = dict(_trim(trim_points, reference, "objective reference").controls)
+            point = _trim(trim_points, reference, "objective reference")
+            adapt = getattr(model, "adapt_point", None)  # actuators: the commands' trim values
+            reference = dict((adapt(point) if adapt is not None else point).controls)
         elif reference is not None:
             reference = _named(model, reference, "objective.reference")
         problem.minimize_control_effort(e.get("weights"), weight, phase, reference)

@@ -9,8 +9,10 @@ a throttle) makes it unique and smooth:
     J_reg = weight * J_ref * sum over rate-limited controls of  integral (du/dt / r)^2 dt  /  T_ref
 
 where ``r`` is the control's rate limit (its largest magnitude), ``J_ref`` the objective's reference
-scale and ``T_ref`` the sum of the phases' duration guesses. Controls without a rate limit are left
-alone: such a control is a mathematical one, whose optimum may well be bang-bang. The integral is taken over the control nodes as first differences. With the default
+scale and ``T_ref`` the sum of the phases' duration guesses. The command of a control behind an
+actuator model (:mod:`ocp.maneuvers.actuators`) counts as rate-limited, with the actuator's rate
+limit (or its travel's nominal magnitude over its time constant) as ``r``. Controls without a rate
+limit are left alone: such a control is a mathematical one, whose optimum may well be bang-bang. The integral is taken over the control nodes as first differences. With the default
 weight (:data:`DEFAULT_WEIGHT`) the objective changes in about its sixth digit; the solution
 reports the objective without the penalty and the penalty's value beside it, so the change is
 never hidden. ``weight = 0`` turns it off.
@@ -62,10 +64,14 @@ def rate_penalty(layouts, weight: float, reference: float):
         if nodes.size < 2 or L.U.shape[0] == 0:
             continue
         ds = np.diff(nodes)
+        commands = getattr(L.phase.model, "command_rate_scales", {})  # actuator commands
         for i, name in enumerate(L.phase.model.control_names):
-            if name not in L.phase.rates:
+            if name in L.phase.rates:
+                r = rate_scale(L.phase, name, float(L.su[i]))
+            elif name in commands:
+                r = commands[name]
+            else:
                 continue
-            r = rate_scale(L.phase, name, float(L.su[i]))
             du = (L.U[i, 1:] - L.U[i, :-1]) / r
             total += ca.sum2(du**2 / ca.DM(ds).T) / L.T
     return weight * reference * total / t_ref

@@ -4,8 +4,10 @@ Keys of a ``[[task]]`` with ``kind = "solve"``: ``name``, ``model``, ``model_opt
 (a table of named trim conditions, each with the keys of a trim task, computed first and usable as
 ``start``/``end``/``reference`` by name), ``plot`` (default true), and the maneuver keys of
 :func:`ocp.maneuvers.from_dict.maneuver_from_dict` (``parameters``, ``scales``, ``t0``, ``objective``,
-``mesh``, ``solve``, ``phases``). Overrides from ``ocp solve``: ``intervals``, ``degree``,
-``refine``.
+``mesh``, ``solve``, ``phases``), and ``actuators`` (controls driven through actuator models,
+:mod:`ocp.maneuvers.actuators`: ``{ elevator = { time_constant = "0.0495s", rate_limit = "60deg/s" }
+}``; the trims are of the model without them). Overrides from ``ocp solve``: ``intervals``,
+``degree``, ``refine``.
 """
 
 from __future__ import annotations
@@ -17,11 +19,11 @@ from pathlib import Path
 from ocp.core.errors import InputError, ScenarioError, TrimError
 from ocp.core.files import atomic_path
 from ocp.core.progress import current as current_reporter
-from ocp.maneuvers.from_dict import TOP_KEYS, maneuver_from_dict
+from ocp.maneuvers.from_dict import TOP_KEYS, actuated_model, maneuver_from_dict
 from ocp.scenario.values import COMMON_KEYS, TaskResult, check_keys, flag, model_for, trim_kwargs, write_json
 from ocp.steady.condition import CONDITION_NAMES
 
-SOLVE_TASK_KEYS = COMMON_KEYS | set(TOP_KEYS) | {"trims", "plot"}
+SOLVE_TASK_KEYS = COMMON_KEYS | set(TOP_KEYS) | {"trims", "plot", "actuators"}
 
 
 def apply_overrides(
@@ -81,6 +83,7 @@ def check_solve_task(task: dict, name: str | None = None) -> None:
             wind_model, **{"speed": wind_model.reference_speed, **trim_kwargs(table, wind_model, at)}
         )
     stand_ins = {trim_name: _StandIn(model) for trim_name in trim_tables}
+    model = actuated_model(model, task.get("actuators"))
     problem = maneuver_from_dict(model, {k: v for k, v in task.items() if k in TOP_KEYS}, stand_ins)
     options = {k: v for k, v in problem.solve_options.items() if k != "on_failure"}
     try:
@@ -110,6 +113,7 @@ def solve_task(task: dict, progress=None):
             raise ScenarioError(f"{where}: {exc}") from None
         trims[trim_name] = point if model.layout == "wind" else point.in_layout(model.layout)
     problem_table = {k: v for k, v in task.items() if k in TOP_KEYS}
+    model = actuated_model(model, task.get("actuators"))
     problem = maneuver_from_dict(model, problem_table, trims)
     options = dict(problem.solve_options)
     options.setdefault("on_failure", "return")
