@@ -108,6 +108,9 @@ def test_toml_table_and_errors(beaver):
         with_actuators(beaver, {"V": Actuator(0.1)})
     with pytest.raises(InputError, match="rate_limit must be a positive"):
         Actuator(0.1, rate_limit=-1.0)
+    m = Maneuver(with_actuators(beaver, {"aileron": Actuator(0.1, 0.3)}))
+    with pytest.raises(InputError, match="aileron is driven through an actuator"):
+        m.add_phase("p", duration=1.0).rate_limits(aileron=0.5)
 
 
 def test_a_scenario_with_actuators_solves(tmp_path):

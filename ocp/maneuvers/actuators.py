@@ -108,6 +108,11 @@ class ActuatedModel(Model):
         self._outputs = Schema("output", tuple(base.model_outputs.variables) + rates)
 
     @property
+    def actuated(self) -> tuple[str, ...]:
+        """The names of the controls behind actuators (states of this model)."""
+        return tuple(self.actuators)
+
+    @property
     def command_rate_scales(self) -> dict[str, float]:
         """The rate (unit/s) each command's rate penalty is measured against
         (:mod:`ocp.maneuvers.regularization`): the rate limit, else the nominal over the time constant."""

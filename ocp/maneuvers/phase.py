@@ -265,6 +265,11 @@ class Phase:
     def rate_limits(self, **limits) -> Phase:
         """Control-rate bounds ``control=limit`` (symmetric) or ``control=(lower, upper)``, SI per s."""
         for n, v in limits.items():
+            if n in getattr(self.model, "actuated", ()):
+                raise InputError(
+                    f"phase '{self.name}': {n} is driven through an actuator, whose rate_limit bounds "
+                    f"its rate; rate limits are for controls: {', '.join(self.model.control_names)}"
+                )
             self.model.controls.index(n)
             if isinstance(v, tuple | list):
                 r = as_range(v, f"rate limit of {n}")
