@@ -93,6 +93,7 @@ SOLVE_KEYS = (
     "accuracy",
     "max_time",
     "regularization",
+    "continuation",
 )
 FREE = ("free", "none")
 OPEN = {"inf": math.inf, "+inf": math.inf, "-inf": -math.inf}

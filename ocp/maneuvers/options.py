@@ -54,6 +54,7 @@ def check_solve_options(
     ipopt=None,
     accuracy=RESIMULATION_TOLERANCE,
     max_time=None,
+    continuation=True,
 ) -> None:
     """Check the options of :meth:`Maneuver.solve` (types and ranges) before anything is built, so
     that IPOPT never meets a value it would refuse by printing its option help."""
@@ -61,6 +62,7 @@ def check_solve_options(
     if max_time is not None:
         check_tolerance(max_time, "max_time (s)")
     _flag(refine, "refine")
+    _flag(continuation, "continuation")
     _positive(tolerance, "tolerance")
     _integer(max_refinements, "max_refinements", 0)
     _integer(max_degree, "max_degree", 1)

@@ -262,6 +262,7 @@ class Maneuver:
         ipopt: Mapping | None = None,
         accuracy: float = RESIMULATION_TOLERANCE,
         max_time: float | None = None,
+        continuation: bool = True,
     ) -> ManeuverSolution:
         """Transcribe, solve with IPOPT and check by re-simulation; returns a ManeuverSolution.
 
@@ -314,14 +315,19 @@ class Maneuver:
         max_time : float, optional
             wall-clock budget (s) of the whole solve with refinement; when a mesh exceeds it or
             fails, the most accurate successful mesh so far is returned, and says so
+        continuation : bool, default True
+            when the first solve from the automatic guess fails, solve easier problems first (a
+            coarse mesh, then relaxed final conditions) and start from their answer
+            (:mod:`ocp.maneuvers.continuation`; ``solution.continuation`` says which)
         """
+        from ocp.maneuvers.continuation import solve_with_continuation
         from ocp.maneuvers.mesh import refine_loop
         from ocp.maneuvers.nlp import ManeuverNLP
         from ocp.maneuvers.progress import Notifier
 
         check_solve_options(
             refine, tolerance, max_refinements, max_degree, max_intervals, on_failure, resimulate,
-            hessian, max_iterations, solver_tolerance, expand, ipopt, accuracy, max_time,
+            hessian, max_iterations, solver_tolerance, expand, ipopt, accuracy, max_time, continuation,
         )  # fmt: skip
         if not self.phases:
             raise InputError("the maneuver has no phase; add one with add_phase()")
@@ -352,6 +358,13 @@ class Maneuver:
             nlp = ManeuverNLP(self, meshes, options, notify.progress, index)
             return nlp.solve(previous, on_failure="return", callback=notify)
 
+        pending = {"continuation": continuation and guess is None and warm_start is None}
+
+        def solve_first(meshes, previous):  # the first mesh may go through continuation
+            if pending.pop("continuation", False):
+                return solve_with_continuation(self, solve_once, meshes, notify.continuation)
+            return solve_once(meshes, previous)
+
         nlp = reusable_nlp(self, warm_start, refine)
         if nlp is not None:
             with notify.solving():
@@ -362,6 +375,6 @@ class Maneuver:
                 return notify.done(judge(solution, accuracy, resimulate, on_failure))
         guess = guess if warm_start is None else warm_start
         with notify.solving():
-            solution = refine_loop(solve_once, meshes, kinds, settings, guess, notify, deadline)
+            solution = refine_loop(solve_first, meshes, kinds, settings, guess, notify, deadline)
             notify.verifying(resimulate)
             return notify.done(judge(solution, accuracy, resimulate, on_failure))

@@ -78,6 +78,10 @@ class Notifier:
             )
         return index
 
+    def continuation(self, text: str) -> None:
+        """Say that an easier problem is solved first (:mod:`ocp.maneuvers.continuation`)."""
+        self({"event": "continuation", "text": text})
+
     def verifying(self, resimulate: bool) -> None:
         self({"event": "verify", "resimulate": bool(resimulate)})
 
@@ -200,6 +204,9 @@ class SolveProgress:
             text += f" {mark} tolerance {tolerance:.3g}; "
             text += passes_expected(self.history, tolerance, e.get("refinements_left", 0))
         self.status.record(text)
+
+    def _on_continuation(self, e: dict) -> None:
+        self.status.record(f"{self.prefix}{e['text']}")
 
     def _on_verify(self, e: dict) -> None:
         what = "re-simulating the solution to check it" if e["resimulate"] else "checking the solution"

@@ -18,7 +18,7 @@ from ocp.core.errors import InputError, UnknownNameError
 SOLVE_OPTIONS = (
     "guess", "refine", "tolerance", "max_refinements", "max_degree", "max_intervals", "on_failure",
     "resimulate", "callback", "progress", "hessian", "max_iterations", "solver_tolerance", "expand",
-    "ipopt", "accuracy", "max_time",
+    "ipopt", "accuracy", "max_time", "continuation",
 )  # fmt: skip
 
 

@@ -165,6 +165,7 @@ class ManeuverSolution:
     message: str = ""
     accuracy: Accuracy | None = None
     refinement_note: str | None = None
+    continuation: str | None = None  # the easier problem the solve started from (continuation)
     outside_envelope: list[EnvelopeViolation] = field(default_factory=list)
     rate_limits: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
     phase_bounds: dict[str, dict[str, tuple[float, float]]] = field(default_factory=dict)
@@ -297,6 +298,7 @@ class ManeuverSolution:
             "outside_envelope": [m.to_dict() for m in self.outside_envelope],
             "accuracy": None if self.accuracy is None else self.accuracy.to_dict(),
             "refinement_note": self.refinement_note,
+            "continuation": self.continuation,
             "objective": self.objective,
             "regularization": self.regularization,
             "regularization_weight": self.regularization_weight,
@@ -412,6 +414,8 @@ class ManeuverSolution:
         for text in (self.message, self.refinement_note):
             if text:
                 lines.append(text)
+        if self.continuation:
+            lines.append(f"continuation: solved from the answer on {self.continuation}")
         if self.accuracy is not None:
             a = self.accuracy
             mesh = "not estimated" if a.mesh_error is None else f"{a.mesh_error:.3g} (limit {a.mesh_limit:g})"
