@@ -9,7 +9,10 @@ or continued from the previous phase's guess), corrected linearly so that they a
 conditions. When the final conditions fix an attitude and the simulation fails, leaves the state
 bounds or ends more than 60 deg from that attitude, the states are instead a constant-rate rotation
 from the initial attitude to the final one along a constant-speed arc (:mod:`ocp.maneuvers.guess_arc`).
-Failing both (and with ``method="linear"``) states are interpolated linearly between their initial
+When the simulation fails or leaves the bounds and no attitude is to be reached, the model is
+simulated under a linear-quadratic guidance law toward the final conditions
+(:mod:`ocp.maneuvers.guess_guidance`), corrected the same way. Failing all (and with
+``method="linear"``) states are interpolated linearly between their initial
 and final conditions (held constant when only one end is given, at their default when neither is). A previous solution
 passed to ``solve(guess=...)`` replaces all of this for the phases it has by name.
 """
@@ -24,6 +27,7 @@ import numpy as np
 
 from ocp.core.errors import OcpError, SolveError
 from ocp.maneuvers.guess_arc import arc_guess, far_from_final_attitude
+from ocp.maneuvers.guess_guidance import guided_states
 
 log = logging.getLogger("ocp.maneuvers")
 GUESS_STEPS = 200  # fixed RK4 steps of a guess simulation (quiet, cheap, and divergence is caught)
@@ -132,6 +136,8 @@ def phase_guess(
         if arc is not None:
             log.info("phase '%s': guess by a constant-rate rotation to the final attitude", phase.name)
             X = arc
+    if spec["method"] == "auto" and known and source is None and X is None:
+        X = _guided(phase, T, x0, x1, U[:, 0], t_x, state_bounds, control_bounds, parameters)
     if X is None:
         X = np.zeros((len(model.states), t_x.size))
         for i, var in enumerate(model.states):
@@ -152,6 +158,29 @@ def phase_guess(
     X = np.clip(X, state_bounds[0], state_bounds[1])
     U = np.clip(U, control_bounds[0], control_bounds[1])
     return X, U
+
+
+def _guided(phase, T, x0, x1, u0, t_x, state_bounds, control_bounds, parameters):
+    """The guidance-law simulation (:mod:`ocp.maneuvers.guess_guidance`), corrected linearly to
+    the final conditions as the open-loop one is; None when it does not hold within the bounds."""
+    model = phase.model
+    try:
+        p = model.parameter_array(parameters)
+        X = guided_states(model, T, x0, x1, u0, p, t_x, control_bounds)
+    except (OcpError, RuntimeError, np.linalg.LinAlgError) as exc:
+        log.info("phase '%s': no guidance-law guess (%s)", phase.name, exc)
+        return None
+    if X is None:
+        return None
+    for i, n in enumerate(model.state_names):
+        if x1[n] is not None:
+            X[i] += (x1[n] - X[i, -1]) * t_x / T
+    lo, hi = state_bounds
+    slack = 1e-6 * np.abs(model.states.nominal).reshape(-1, 1)
+    if np.any((lo - slack > X) | (hi + slack < X)):
+        return None
+    log.info("phase '%s': guess by a simulation under a guidance law toward the final conditions", phase.name)
+    return X
 
 
 def _interp_function(t: np.ndarray, values: np.ndarray) -> Callable[[float], float]:
