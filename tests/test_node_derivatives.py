@@ -93,3 +93,28 @@ def test_the_same_optimum_as_the_whole_nlp_expanded():
     # v_max + 1 / v_max, to the mesh: the switches fall between nodes
     assert nodes.objective == pytest.approx(0.8 + 1 / 0.8, rel=1e-3)
     assert np.allclose(nodes.phases[0].X, whole.phases[0].X, atol=1e-7)
+
+
+class SqrtDrag(DoubleIntegrator):
+    """x' = v, v' = u - 0.1 sqrt(v): the second derivative is infinite at v = 0, where the last LGR
+    node (whose derivatives are not collocated) ends."""
+
+    name = "sqrt_drag"
+
+    def build(self, x, u, p):
+        return ca.vertcat(x[1], u[0] - 0.1 * ca.sqrt(x[1])), {"speed": x[1], "energy": 0.5 * x[1] ** 2}
+
+
+def test_a_node_output_no_constraint_reads_is_not_differentiated_there():
+    """No 0 x inf: the last node's derivatives enter no defect, so their Hessian is not formed."""
+    m = Maneuver(SqrtDrag())
+    ph = m.add_phase("stop", duration=(0.5, 10.0), intervals=8)
+    ph.initial(x=0.0, v=1.0).final(x=1.0, v=0.0)
+    m.minimize_time()
+    nlp = ManeuverNLP(m, {"stop": ph.mesh}, OPTIONS)
+    hess = nlp._derivative_options["hess_lag"]
+    w0 = nlp.initial_guess()
+    value = np.array(ca.densify(hess(w0, nlp.p_value, 1.0, np.ones(nlp._nlp["g"].numel()))))
+    assert np.all(np.isfinite(value))
+    nodes, whole = m.solve(), m.solve(expand=True)
+    assert nodes.success and nodes.objective == pytest.approx(whole.objective, rel=1e-9)

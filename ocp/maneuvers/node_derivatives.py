@@ -106,19 +106,27 @@ class NodeDerivatives:
         ng = self.outputs[1].numel()
 
         fo, go = sx_outputs[:2]
-        # the node outputs the outer expressions read (per phase: the union over its nodes)
+        # the node outputs the outer expressions read; nodes that read the same rows (for LGR: all
+        # but the last node, whose derivatives are not collocated) are evaluated together, and a
+        # row a node does not read is not differentiated there (its multiplier is not 0 x inf)
         used = np.zeros(z.numel(), dtype=bool)
         for expr in (fo, go):
             used[np.asarray(ca.jacobian(expr, zs).sparsity().get_col(), dtype=int)] = True
-        self.rows, iz, offset = [], [], 0
-        for b in blocks:
+        nv = phi.size1_in(0)
+        self.groups, iz, offset = [], [], 0
+        for k, b in enumerate(blocks):
             M = b.symbol.shape[1]
-            rows = np.flatnonzero(used[offset : offset + no * M].reshape(M, no).any(axis=0))
-            self.rows.append([int(r) for r in rows])
-            iz += [offset + j * no + int(r) for j in range(M) for r in rows]
+            by_rows: dict[tuple, list[int]] = {}
+            for j, row_used in enumerate(used[offset : offset + no * M].reshape(M, no)):
+                by_rows.setdefault(tuple(int(r) for r in np.flatnonzero(row_used)), []).append(j)
+            A = _constant_jacobian(ca.vec(b.inputs), w, p)
+            for rows, cols in by_rows.items():
+                if not rows:
+                    continue
+                A_g = A[[j * nv + i for j in cols for i in range(nv)], :]
+                self.groups.append(_Group(k, cols, list(rows), A_g, *node_evaluators(model, list(rows))))
+                iz += [offset + j * no + r for j in cols for r in rows]
             offset += no * M
-        self.A = [_constant_jacobian(ca.vec(b.inputs), w, p) for b in blocks]
-        self._node = [node_evaluators(model, rows) for rows in self.rows]
 
         lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", ng)
         lag = lam_f * fo + ca.dot(lam_g, go)
@@ -165,29 +173,49 @@ class NodeDerivatives:
         return fn.call([mx_inputs[0], mx_inputs[1], z_value, *mx_inputs[2:]])
 
     def _jacobian(self):
-        """The node outputs and ``D = dz_used/dw`` from one mapped call of the node Jacobian."""
-        values, parts = [], []
-        for b, rows, A, (jac, _) in zip(self.blocks, self.rows, self.A, self._node, strict=True):
-            M = b.symbol.shape[1]
-            o, J = _mapped(jac, M)(b.inputs, b.params)
-            values.append(ca.vec(o))
-            if rows:
-                parts.append(ca.mtimes(_block_diagonal(J, self.phi.size1_in(0)), A))
+        """The node outputs (zero where no expression reads them) and ``D = dz_used/dw``, from one
+        mapped call of the node Jacobian per group of nodes."""
+        nv, no = self.phi.size1_in(0), self.phi.size1_out(0)
+        outputs = [ca.MX(no, b.symbol.shape[1]) for b in self.blocks]
+        parts = []
+        for g in self.groups:
+            b = self.blocks[g.block]
+            o, J = _mapped(g.jac, len(g.cols))(b.inputs[:, g.cols], b.params[:, g.cols])
+            outputs[g.block] = outputs[g.block] + ca.mtimes(o, _selector(g.cols, b.symbol.shape[1]))
+            parts.append(ca.mtimes(_block_diagonal(J, nv), g.A))
         D = ca.vertcat(*parts) if parts else ca.MX(0, self.w.numel())
-        return ca.vertcat(*values), D
+        return ca.vertcat(*[ca.vec(o) for o in outputs]), D
 
     def _node_hessians(self, mu) -> ca.MX:
-        """``sum_k A_k' blockdiag(hess_v(mu_j' phi)) A_k`` over the phases' nodes."""
+        """``sum_g A_g' blockdiag(hess_v(mu_j' phi_rows)) A_g`` over the groups of nodes."""
         nv, total, offset = self.phi.size1_in(0), ca.MX(self.w.numel(), self.w.numel()), 0
-        for b, rows, A, (_, hess) in zip(self.blocks, self.rows, self.A, self._node, strict=True):
-            M, nr = b.symbol.shape[1], len(rows)
-            if not nr:
-                continue
-            mu_k = ca.reshape(mu[offset : offset + nr * M], nr, M)
-            offset += nr * M
-            H = _mapped(hess, M)(b.inputs, b.params, mu_k)
-            total = total + ca.mtimes([A.T, _block_diagonal(H, nv), A])
+        for g in self.groups:
+            b, n, nr = self.blocks[g.block], len(g.cols), len(g.rows)
+            mu_g = ca.reshape(mu[offset : offset + nr * n], nr, n)
+            offset += nr * n
+            H = _mapped(g.hess, n)(b.inputs[:, g.cols], b.params[:, g.cols], mu_g)
+            total = total + ca.mtimes([g.A.T, _block_diagonal(H, nv), g.A])
         return total
+
+
+@dataclass
+class _Group:
+    """Nodes ``cols`` of phase block ``block`` that read the node outputs ``rows``: their input map
+    ``A`` (rows of d vec(V)/dw) and the node Jacobian and Hessian of those rows."""
+
+    block: int
+    cols: list[int]
+    rows: list[int]
+    A: ca.DM
+    jac: ca.Function
+    hess: ca.Function
+
+
+def _selector(cols: list[int], M: int) -> ca.DM:
+    """The constant (len(cols) x M) matrix that places columns ``cols`` among M."""
+    S = np.zeros((len(cols), M))
+    S[np.arange(len(cols)), cols] = 1.0
+    return ca.sparsify(ca.DM(S))
 
 
 def _node_derivatives(phi: ca.Function, rows: list[int]) -> tuple[ca.Function, ca.Function]:
