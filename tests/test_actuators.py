@@ -7,12 +7,14 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 import pytest
 import tomllib
 
 import ocp
 from ocp.core.errors import InputError, ScenarioError
+from ocp.core.variables import Schema, Variable
 from ocp.maneuvers.actuators import Actuator, with_actuators
 from ocp.maneuvers.from_dict import actuated_model
 from ocp.maneuvers.problem import Maneuver
@@ -134,3 +136,42 @@ def test_a_scenario_with_actuators_solves(tmp_path):
         assert np.max(np.abs(sol.phases[0].interpolate(f"{n}_rate", t))) <= math.radians(20) * (1 + 1e-9)
     # the end is the turn trim: the surfaces (states now) at its controls
     assert abs(sol.final_state()["phi"] - math.radians(30)) < 1e-6
+
+
+def test_the_actuated_model_trims_pickles_and_frees_controls_on_request(beaver, trimmed):
+    import pickle
+
+    model = with_actuators(beaver, {"aileron": Actuator(TAU, 0.3)})
+    assert model.default_trim_controls == tuple(
+        "aileron_command" if n == "aileron" else n for n in beaver.default_trim_controls
+    )
+    assert model.reference_geometry() == beaver.reference_geometry()
+    own = ocp.trim(model, speed=45.0, altitude=600.0)  # the actuator's steady state: the same trim
+    for n, v in trimmed.controls.items():
+        assert own.controls["aileron_command" if n == "aileron" else n] == pytest.approx(v, abs=1e-9)
+    assert own.state["aileron"] == pytest.approx(trimmed.controls["aileron"], abs=1e-9)
+    copy = pickle.loads(pickle.dumps(model))  # after its functions were built
+    assert copy.state_names == model.state_names and copy.dynamics.n_out() == 1
+    m = Maneuver(model)
+    ph = m.add_phase("p", duration=2.0, start=trimmed)
+    ph.final(trimmed, controls=False)
+    assert "aileron" not in ph.final_conditions and "aileron_command" not in ph.final_conditions
+    ph.final(trimmed)
+    assert ph.final_conditions["aileron"] == pytest.approx((trimmed.controls["aileron"],) * 2)
+
+
+def test_names_the_actuator_would_take_must_be_free():
+    from test_maneuver import DoubleIntegrator
+
+    class WithRate(DoubleIntegrator):
+        name = "with_rate"
+
+        @property
+        def model_outputs(self):
+            return Schema("output", (Variable("u_rate", "m/s^3"),))
+
+        def build(self, x, u, p):
+            return ca.vertcat(x[1], u[0]), {"u_rate": 0 * u[0]}
+
+    with pytest.raises(InputError, match="with_rate already has a variable named 'u_rate'"):
+        with_actuators(WithRate(), {"u": Actuator(TAU)})

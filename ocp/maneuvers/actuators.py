@@ -57,10 +57,11 @@ class Actuator:
 
 
 class _ActuatedPoint:
-    """A trim point of the base model seen by the actuated one."""
+    """A trim point of the base model seen by the actuated one: the deflections in ``fixed`` take
+    the trim's control values as states; every actuated control's value is its command's."""
 
-    def __init__(self, point, actuated: list[str]):
-        self.state = {**point.state, **{n: point.controls[n] for n in actuated if n in point.controls}}
+    def __init__(self, point, fixed: list[str], actuated: list[str]):
+        self.state = {**point.state, **{n: point.controls[n] for n in fixed if n in point.controls}}
         self.controls = {(f"{n}_command" if n in actuated else n): v for n, v in point.controls.items()}
         parameters = getattr(point, "parameters", None)
         if parameters is not None:
@@ -82,12 +83,27 @@ class ActuatedModel(Model):
                 )
             if not isinstance(a, Actuator):
                 raise InputError(f"actuator for '{n}' must be an Actuator, got {type(a).__name__}")
+        taken = set(base.state_names) | set(base.control_names) | set(base.output_names)
+        for n in actuators:
+            for new_name in (f"{n}_command", f"{n}_rate"):
+                if new_name in taken:
+                    raise InputError(
+                        f"actuator for '{n}': {base.label} already has a variable named '{new_name}', "
+                        "the name the actuator's command or rate would take"
+                    )
         self.base = base
         self.actuators = dict(actuators)
         self.name = base.name
         self.layout = base.layout
         self.description = f"{base.description} (actuators on {', '.join(actuators)})".strip()
-        self.reference_speed = base.reference_speed
+        for attribute in (
+            "reference_speed",
+            "source",
+            "symbol_type",
+            "handling_class",
+            "flight_phase_category",
+        ):
+            setattr(self, attribute, getattr(base, attribute))
         super().__init__()
         controls = base.controls
         self._states = Schema("state", tuple(base.states.variables) + tuple(controls[n] for n in actuators))
@@ -129,12 +145,44 @@ class ActuatedModel(Model):
     def parameter_schema_base(self) -> Schema:
         return self.base.parameters
 
-    def adapt_point(self, point):
+    def _command(self, name: str) -> str:
+        return f"{name}_command" if name in self.actuators else name
+
+    # --- the base model's hooks, in this model's names --------------------------------------------
+    @property
+    def default_trim_controls(self) -> tuple[str, ...]:
+        return tuple(self._command(n) for n in self.base.default_trim_controls)
+
+    @property
+    def climb_control(self) -> str | None:
+        c = self.base.climb_control
+        return None if c is None else self._command(c)
+
+    @property
+    def extra_state_names(self) -> list[str]:
+        return [*self.base.extra_state_names, *self.actuators]
+
+    def reference_geometry(self):
+        return self.base.reference_geometry()
+
+    def steady_model_states(self, state, controls) -> dict:
+        """The base model's own states, and each deflection at its command."""
+        base_controls = {n: controls.get(self._command(n), self.base.controls[n].default)
+                         for n in self.base.control_names}  # fmt: skip
+        settled = dict(self.base.steady_model_states(state, base_controls))
+        settled.update({n: base_controls[n] for n in self.actuators})
+        return settled
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in super().__getstate__().items() if k != "_base_excess"}
+
+    def adapt_point(self, point, controls: bool = True):
         """A trim point of the base model as this model's (deflections and commands at the trim's
-        control values); a point of this model as it is."""
+        control values; with ``controls=False`` the deflections are left free too, as the controls
+        they are); a point of this model as it is."""
         if any(n in point.state for n in self.actuators):
             return point
-        return _ActuatedPoint(point, list(self.actuators))
+        return _ActuatedPoint(point, list(self.actuators) if controls else [], list(self.actuators))
 
     def singularity(self, X):
         return self.base.singularity(X[: len(self.base.states)])
@@ -179,6 +227,9 @@ def with_actuators(model: Model, actuators: dict) -> ActuatedModel:
                 )
             if "time_constant" not in a:
                 raise InputError(f"actuator for '{n}' needs a time_constant (s)")
-            a = Actuator(a["time_constant"], a.get("rate_limit"))
+            try:
+                a = Actuator(a["time_constant"], a.get("rate_limit"))
+            except InputError as exc:
+                raise InputError(f"actuator for '{n}': {exc}") from None
         specs[n] = a
     return ActuatedModel(model, specs)

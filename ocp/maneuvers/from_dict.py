@@ -169,6 +169,10 @@ def actuated_model(model: Model, table) -> Model:
             specs[name]["rate_limit"] = _quantity(
                 spec["rate_limit"], f"{unit}/s", f"actuators.{name}.rate_limit"
             )
+    if not specs:
+        raise ScenarioError(
+            'actuators: name at least one control, e.g. { elevator = { time_constant = "50ms" } }'
+        )
     try:
         return with_actuators(model, specs)
     except InputError as exc:

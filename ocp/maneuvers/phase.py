@@ -168,7 +168,7 @@ class Phase:
     def _conditions(self, target: dict, where: str, point, controls: bool, conditions: dict) -> None:
         adapt = getattr(self.model, "adapt_point", None)  # a model with actuators, for instance
         if point is not None and adapt is not None:
-            point = adapt(point)
+            point = adapt(point, controls)
         if point is not None:
             for attr in ("state", "controls"):
                 if not isinstance(getattr(point, attr, None), Mapping):
