@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from test_maneuver import Rocket
 
+from ocp.core.errors import InputError
 from ocp.maneuvers import compiled_nodes
 from ocp.maneuvers.node_derivatives import _node_derivatives, node_evaluators, node_function
 from ocp.maneuvers.problem import Maneuver
@@ -93,3 +94,21 @@ def test_a_failing_compiler_leaves_no_library(cache, monkeypatch):
     monkeypatch.setenv("CFLAGS", "-this-flag-does-not-exist")
     assert not any(f.is_a("External") for f in node_evaluators(Rocket(), [0, 1, 2]))
     assert not _libraries(cache) and not list(cache.glob("nodes-*"))
+
+
+def test_quasi_newton_builds_no_hessian_and_bad_mode_is_an_error(cache, monkeypatch):
+    import os
+
+    monkeypatch.setenv("OCP_COMPILED_NODES", "auto")
+    solution = _hop().solve(hessian="limited-memory")
+    assert solution.success
+    assert all("hess" not in key for key in compiled_nodes._PENDING | dict.fromkeys(compiled_nodes._STARTED))
+    old = cache / "nodes-abandoned"
+    old.mkdir()
+    os.utime(old, (0, 0))  # a work folder of a build killed long ago
+    monkeypatch.setenv("OCP_COMPILED_NODES", "sometimes")
+    with pytest.raises(InputError, match="OCP_COMPILED_NODES must be auto, 1"):
+        _hop().solve()
+    monkeypatch.setenv("OCP_COMPILED_NODES", "auto")
+    compiled_nodes.plan(node_function(Rocket()))
+    assert not old.exists()

@@ -35,9 +35,11 @@ from pathlib import Path
 
 import casadi as ca
 
-from ocp.core.errors import CodegenError
+from ocp.core.errors import CodegenError, InputError
 
-FLAGS = ["-O1", "-fPIC", "-shared"]
+FLAGS = ["-O1", "-fPIC", "-shared"]  # -O1: most of -O3's speed here at a third of its build time
+COMPILE_TIMEOUT_S = 1800  # a background build that takes longer is given up
+STALE_S = 3600  # work folders older than this are left from a build that was killed
 _LOCK = threading.Lock()
 _PENDING: dict[str, Build] = {}  # library path -> what to compile once the solve is done
 _STARTED: set[str] = set()
@@ -57,7 +59,11 @@ def mode() -> str:
     text = os.environ.get("OCP_COMPILED_NODES", "auto").strip().lower()
     if text in ("0", "off", "no", "false"):
         return "off"
-    return "wait" if text in ("1", "on", "yes", "true", "wait") else "auto"
+    if text in ("1", "on", "yes", "true", "wait"):
+        return "wait"
+    if text in ("", "auto"):
+        return "auto"
+    raise InputError(f"OCP_COMPILED_NODES must be auto, 1 (compile and wait) or 0 (never), got {text!r}")
 
 
 def plan(fn: ca.Function) -> Build | None:
@@ -71,13 +77,29 @@ def plan(fn: ca.Function) -> Build | None:
         compiler = tuple(find_compiler())
         folder = cache_dir()
         folder.mkdir(parents=True, exist_ok=True)
-        if not os.access(folder, os.W_OK | os.X_OK):
-            return None
         digest = hashlib.sha256(_source(fn).encode())
     except (CodegenError, OSError, RuntimeError):
         return None
-    digest.update("\0".join([ca.__version__, repr(compiler), os.environ.get("CFLAGS", "")]).encode())
+    flags = [*FLAGS, os.environ.get("CFLAGS", "")]
+    digest.update("\0".join([ca.__version__, repr(compiler), *flags]).encode())
+    _remove_stale(folder)
     return Build(fn, folder / f"nodes-{fn.name()}-{digest.hexdigest()[:24]}.so", compiler)
+
+
+def _writable(folder: Path) -> bool:
+    return os.access(folder, os.W_OK | os.X_OK)
+
+
+def _remove_stale(folder: Path) -> None:
+    """Remove the work folders of builds that were killed (older than STALE_S)."""
+    import shutil
+    import time
+
+    now = time.time()
+    for work in folder.glob("nodes-*"):
+        with contextlib.suppress(OSError):
+            if work.is_dir() and now - work.stat().st_mtime > STALE_S:
+                shutil.rmtree(work, ignore_errors=True)
 
 
 def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
@@ -87,6 +109,8 @@ def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
     if build is None:
         return fn
     if not build.library.exists():
+        if not _writable(build.library.parent):
+            return fn  # a read-only cache serves what it holds
         if mode() == "wait":
             try:
                 _build_now(build)
@@ -105,21 +129,26 @@ def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
 
 def start_pending() -> None:
     """Start compiling the queued libraries in one detached low-priority process."""
+    import shutil
+
     with _LOCK:
         builds = [b for key, b in _PENDING.items() if key not in _STARTED]
-        _STARTED.update(_PENDING)
         _PENDING.clear()
     if not builds:
         return
-    jobs = []
+    jobs, works = [], []
     for build in builds:
+        work = None
         try:
             work = Path(tempfile.mkdtemp(prefix="nodes-", dir=build.library.parent))
             source = work / "nodes.c"
             source.write_text(_source(build.function))
         except (OSError, RuntimeError):
+            if work is not None:
+                shutil.rmtree(work, ignore_errors=True)
             continue
         built = work / build.library.name
+        works.append(work)
         jobs.append([str(work), str(built), str(build.library), *_command(build.compiler, source, built)])
     if not jobs:
         return
@@ -128,13 +157,15 @@ def start_pending() -> None:
         "os.nice(19)\n"
         "for work, built, library, *command in json.loads(sys.argv[1]):\n"
         "    try:\n"
-        "        done = subprocess.run(command, cwd=work, capture_output=True)\n"
+        f"        done = subprocess.run(command, cwd=work, capture_output=True, timeout={COMPILE_TIMEOUT_S})\n"
         "        if done.returncode == 0 and os.path.exists(built):\n"
         "            os.replace(built, library)\n"
+        "    except subprocess.TimeoutExpired:\n"
+        "        pass\n"
         "    finally:\n"
         "        shutil.rmtree(work, ignore_errors=True)\n"
     )
-    with contextlib.suppress(OSError):
+    try:
         subprocess.Popen(
             [sys.executable, "-c", script, json.dumps(jobs)],
             stdin=subprocess.DEVNULL,
@@ -142,6 +173,12 @@ def start_pending() -> None:
             stderr=subprocess.DEVNULL,
             start_new_session=True,  # not interrupted with this process: it only fills the cache
         )
+    except OSError:
+        for work in works:
+            shutil.rmtree(work, ignore_errors=True)
+        return
+    with _LOCK:
+        _STARTED.update(str(b.library) for b in builds)
 
 
 atexit.register(start_pending)  # what a process queued and did not start (an interrupted solve)

@@ -19,7 +19,6 @@ import numpy as np
 from ocp.core import interrupts
 from ocp.core.errors import InputError, SolveError
 from ocp.core.limits import MANEUVER_WALL_TIME_S
-from ocp.maneuvers import compiled_nodes
 from ocp.maneuvers.constraints import ConstraintSet
 from ocp.maneuvers.guess import duration_guess, phase_guess
 from ocp.maneuvers.iterations import IterationMonitor
@@ -125,7 +124,8 @@ class ManeuverNLP:
         self._derivative_options = {}
         if self.derivatives == "nodes":
             blocks = [NodeBlock(L.node_inputs, L.node_symbol, L.P) for L in self.layouts]
-            nodes = NodeDerivatives(model, w, self.P, blocks, [f, g, self.J, J_reg])
+            exact = self.options.get("hessian", "exact") == "exact"
+            nodes = NodeDerivatives(model, w, self.P, blocks, [f, g, self.J, J_reg], hessian=exact)
             f, g, self.J, J_reg = nodes.outputs
             self._derivative_options = nodes.options()
         nlp = {"x": w, "p": self.P, "f": f, "g": g}
@@ -289,7 +289,6 @@ class ManeuverNLP:
         start = time.perf_counter()
         res = solver(**start_values, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg, p=self.p_value)
         wall = time.perf_counter() - start
-        compiled_nodes.start_pending()  # compile what this solve ran without, for the next one
         interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
         if self.monitor is not None:
             self.monitor.raise_stored()  # what stopped IPOPT from inside the iteration callback

@@ -64,15 +64,20 @@ def node_function(model) -> ca.Function:
     return cached(model, "node_function", build)
 
 
-def node_evaluators(model, rows: list[int]) -> tuple[ca.Function, ca.Function]:
-    """The node's Jacobian and Lagrangian Hessian for the outputs ``rows`` as they are evaluated:
-    compiled where the cache holds them (:mod:`ocp.maneuvers.compiled_nodes`)."""
+def node_evaluators(model, rows: list[int], hessian: bool = True) -> tuple[ca.Function, ca.Function | None]:
+    """The node's Jacobian and (with ``hessian``) Lagrangian Hessian for the outputs ``rows`` as
+    they are evaluated: compiled where the cache holds them (:mod:`ocp.maneuvers.compiled_nodes`)."""
 
-    def build():
-        jac, hess = _node_derivatives(node_function(model), rows)
-        return (jac, plan(jac)), (hess, plan(hess))
+    def build(which: int):
+        def make():
+            fn = _node_derivatives(node_function(model), rows)[which]
+            return fn, plan(fn)
 
-    return tuple(evaluator(fn, how) for fn, how in cached(model, ("node_derivatives", tuple(rows)), build))
+        return make
+
+    jac = evaluator(*cached(model, ("node_jacobian", tuple(rows)), build(0)))
+    hess = evaluator(*cached(model, ("node_hessian", tuple(rows)), build(1))) if hessian else None
+    return jac, hess
 
 
 class NodeDerivatives:
@@ -84,7 +89,9 @@ class NodeDerivatives:
     are the NLP's objective and constraints.
     """
 
-    def __init__(self, model, w: ca.MX, p: ca.MX, blocks: list[NodeBlock], outer_outputs: list):
+    def __init__(
+        self, model, w: ca.MX, p: ca.MX, blocks: list[NodeBlock], outer_outputs: list, hessian: bool = True
+    ):
         self.phi = phi = node_function(model)
         self.w, self.p, self.blocks = w, p, blocks
         no = phi.size1_out(0)
@@ -124,7 +131,8 @@ class NodeDerivatives:
                 if not rows:
                     continue
                 A_g = A[[j * nv + i for j in cols for i in range(nv)], :]
-                self.groups.append(_Group(k, cols, list(rows), A_g, *node_evaluators(model, list(rows))))
+                jac, hess = node_evaluators(model, list(rows), hessian)
+                self.groups.append(_Group(k, cols, list(rows), A_g, jac, hess))
                 iz += [offset + j * no + r for j in cols for r in rows]
             offset += no * M
 
@@ -133,12 +141,6 @@ class NodeDerivatives:
         grad_w, grad_z = ca.gradient(lag, ws), _rows(ca.gradient(lag, zs), iz)
         outer_grad = [fo, ca.jacobian(fo, ws).T, _rows(ca.jacobian(fo, zs).T, iz)]  # sparse
         outer_jac = [go, ca.jacobian(go, ws), _cols(ca.jacobian(go, zs), iz)]
-        outer_hess = [
-            ca.hessian(lag, ws)[0],  # symmetric colouring: the duration couples every node
-            _cols(ca.jacobian(grad_w, zs), iz),
-            _cols(_rows(ca.jacobian(ca.gradient(lag, zs), zs), iz), iz),
-            grad_z,
-        ]
         lf, lg = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
 
         fv, fw, fz = self._outer("outer_grad", [ws, ps, zs], outer_grad, [w, p])
@@ -150,6 +152,15 @@ class NodeDerivatives:
         gv, gw, gz = self._outer("outer_jac", [ws, ps, zs], outer_jac, [w, p], z_jac)
         self.jac_g = ca.Function("nlp_jac_g", [w, p], [gv, gw + ca.mtimes(gz, D)])
 
+        self.hess_lag = None
+        if not hessian:  # a quasi-Newton solve: IPOPT approximates the Hessian itself
+            return
+        outer_hess = [
+            ca.hessian(lag, ws)[0],  # symmetric colouring: the duration couples every node
+            _cols(ca.jacobian(grad_w, zs), iz),
+            _cols(_rows(ca.jacobian(ca.gradient(lag, zs), zs), iz), iz),
+            grad_z,
+        ]
         Hww, Hwz, Hzz, mu = self._outer("outer_hess", [ws, ps, zs, lam_f, lam_g], outer_hess, [w, p, lf, lg])
         H = Hww + self._node_hessians(mu)
         if Hwz.nnz() or Hzz.nnz():
@@ -160,7 +171,8 @@ class NodeDerivatives:
 
     def options(self) -> dict:
         """The ``nlpsol`` options that hand these derivatives to the solver."""
-        return {"grad_f": self.grad_f, "jac_g": self.jac_g, "hess_lag": self.hess_lag}
+        given = {"grad_f": self.grad_f, "jac_g": self.jac_g, "hess_lag": self.hess_lag}
+        return {k: v for k, v in given.items() if v is not None}
 
     # --- pieces ---------------------------------------------------------------------------------
     def _outer(self, name, sx_inputs, sx_outputs, mx_inputs, z_value=None):
@@ -208,7 +220,7 @@ class _Group:
     rows: list[int]
     A: ca.DM
     jac: ca.Function
-    hess: ca.Function
+    hess: ca.Function | None
 
 
 def _selector(cols: list[int], M: int) -> ca.DM:

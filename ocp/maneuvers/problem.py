@@ -320,6 +320,7 @@ class Maneuver:
             coarse mesh, then relaxed final conditions) and start from their answer
             (:mod:`ocp.maneuvers.continuation`; ``solution.continuation`` says which)
         """
+        from ocp.maneuvers import compiled_nodes
         from ocp.maneuvers.continuation import solve_with_continuation
         from ocp.maneuvers.mesh import refine_loop
         from ocp.maneuvers.nlp import ManeuverNLP
@@ -375,6 +376,9 @@ class Maneuver:
                 return notify.done(judge(solution, accuracy, resimulate, on_failure))
         guess = guess if warm_start is None else warm_start
         with notify.solving():
-            solution = refine_loop(solve_first, meshes, kinds, settings, guess, notify, deadline)
+            try:
+                solution = refine_loop(solve_first, meshes, kinds, settings, guess, notify, deadline)
+            finally:  # compile what the solve ran without, for the next one (not beside its meshes)
+                compiled_nodes.start_pending()
             notify.verifying(resimulate)
             return notify.done(judge(solution, accuracy, resimulate, on_failure))
