@@ -205,6 +205,24 @@ class Model(metaclass=_ModelMeta):
         ``extra_state_variables()``."""
         return []
 
+    def adapt_point(self, point, controls: bool = True):
+        """A trim point of another model (one without this model's own additions) as a start or
+        end of this model's maneuvers; ``controls`` as in ``Phase.initial``. Default: the point
+        itself. :class:`ocp.maneuvers.actuators.ActuatedModel` moves actuated controls into states."""
+        return point
+
+    @property
+    def actuated(self) -> tuple[str, ...]:
+        """Controls of a base model that this model drives through actuator states (their rates
+        are the actuators', not rate limits). Default: none."""
+        return ()
+
+    @property
+    def command_rate_scales(self) -> dict[str, float]:
+        """Controls that carry the control-rate penalty without a rate limit (actuator commands),
+        with the rate (unit/s) it is measured against. Default: none."""
+        return {}
+
     def reference_geometry(self) -> ReferenceGeometry | None:
         """Reference area (m^2), span (m) and mean chord (m) of the coefficients, as a
         :class:`ReferenceGeometry`; stability derivatives (``LinearModel.stability_derivatives()``, ``ocp

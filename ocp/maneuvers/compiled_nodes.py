@@ -26,10 +26,12 @@ import hashlib
 import json
 import os
 import shlex
+import shutil
 import subprocess
 import sys
 import tempfile
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -47,9 +49,9 @@ _STARTED: set[str] = set()
 
 @dataclass(frozen=True)
 class Build:
-    """What compiling one function takes: the function, the library to write, the compiler."""
+    """What compiling one function takes: its C source, the library to write, the compiler."""
 
-    function: ca.Function
+    source: str
     library: Path
     compiler: tuple[str, ...]
 
@@ -77,13 +79,13 @@ def plan(fn: ca.Function) -> Build | None:
         compiler = tuple(find_compiler())
         folder = cache_dir()
         folder.mkdir(parents=True, exist_ok=True)
-        digest = hashlib.sha256(_source(fn).encode())
+        source = _source(fn)
     except (CodegenError, OSError, RuntimeError):
         return None
-    flags = [*FLAGS, os.environ.get("CFLAGS", "")]
-    digest.update("\0".join([ca.__version__, repr(compiler), *flags]).encode())
+    key = "\0".join([source, ca.__version__, repr(compiler), *FLAGS, os.environ.get("CFLAGS", "")])
+    digest = hashlib.sha256(key.encode()).hexdigest()[:24]
     _remove_stale(folder)
-    return Build(fn, folder / f"nodes-{fn.name()}-{digest.hexdigest()[:24]}.so", compiler)
+    return Build(source, folder / f"nodes-{fn.name()}-{digest}.so", compiler)
 
 
 def _writable(folder: Path) -> bool:
@@ -92,9 +94,6 @@ def _writable(folder: Path) -> bool:
 
 def _remove_stale(folder: Path) -> None:
     """Remove the work folders of builds that were killed (older than STALE_S)."""
-    import shutil
-    import time
-
     now = time.time()
     for work in folder.glob("nodes-*"):
         with contextlib.suppress(OSError):
@@ -129,8 +128,6 @@ def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
 
 def start_pending() -> None:
     """Start compiling the queued libraries in one detached low-priority process."""
-    import shutil
-
     with _LOCK:
         builds = [b for key, b in _PENDING.items() if key not in _STARTED]
         _PENDING.clear()
@@ -142,8 +139,8 @@ def start_pending() -> None:
         try:
             work = Path(tempfile.mkdtemp(prefix="nodes-", dir=build.library.parent))
             source = work / "nodes.c"
-            source.write_text(_source(build.function))
-        except (OSError, RuntimeError):
+            source.write_text(build.source)
+        except OSError:
             if work is not None:
                 shutil.rmtree(work, ignore_errors=True)
             continue
@@ -167,7 +164,7 @@ def start_pending() -> None:
     )
     try:
         subprocess.Popen(
-            [sys.executable, "-c", script, json.dumps(jobs)],
+            [sys.executable, "-c", script, json.dumps(jobs, allow_nan=False)],
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
@@ -202,7 +199,7 @@ def _build_now(build: Build) -> None:
 
     with tempfile.TemporaryDirectory(dir=build.library.parent) as work:
         source = Path(work) / "nodes.c"
-        source.write_text(_source(build.function))
+        source.write_text(build.source)
         built = Path(work) / build.library.name
         command = _command(build.compiler, source, built)
         run_compiler(command, Path(work), built, "the maneuver's node functions")

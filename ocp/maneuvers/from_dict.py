@@ -312,8 +312,7 @@ def _objective(problem: Maneuver, model: Model, entry, trim_points) -> None:
         reference = e.get("reference")
         if isinstance(reference, str):
             point = _trim(trim_points, reference, "objective reference")
-            adapt = getattr(model, "adapt_point", None)  # actuators: the commands' trim values
-            reference = dict((adapt(point) if adapt is not None else point).controls)
+            reference = dict(model.adapt_point(point).controls)  # actuators: the commands' values
         elif reference is not None:
             reference = _named(model, reference, "objective.reference")
         problem.minimize_control_effort(e.get("weights"), weight, phase, reference)

@@ -172,15 +172,27 @@ def _guided(phase, T, x0, x1, u0, t_x, state_bounds, control_bounds, parameters)
         return None
     if X is None:
         return None
-    for i, n in enumerate(model.state_names):
-        if x1[n] is not None:
-            X[i] += (x1[n] - X[i, -1]) * t_x / T
-    lo, hi = state_bounds
-    slack = 1e-6 * np.abs(model.states.nominal).reshape(-1, 1)
-    if np.any((lo - slack > X) | (hi + slack < X)):
+    X = _corrected(model, X, x1, t_x, T)
+    if _outside(model, X, state_bounds) is not None:
         return None
     log.info("phase '%s': guess by a simulation under a guidance law toward the final conditions", phase.name)
     return X
+
+
+def _corrected(model, X: np.ndarray, x1: dict, t_x: np.ndarray, T: float) -> np.ndarray:
+    """A simulated guess shifted linearly in time so that it meets the final conditions ``x1``."""
+    for i, n in enumerate(model.state_names):
+        if x1[n] is not None:
+            X[i] += (x1[n] - X[i, -1]) * t_x / T
+    return X
+
+
+def _outside(model, X: np.ndarray, state_bounds) -> str | None:
+    """The first state whose guess leaves its bounds (beyond 1e-6 of its scale), or None."""
+    lo, hi = state_bounds
+    slack = 1e-6 * np.abs(model.states.nominal).reshape(-1, 1)
+    outside = (lo - slack > X) | (hi + slack < X)
+    return model.state_names[int(np.where(outside.any(axis=1))[0][0])] if np.any(outside) else None
 
 
 def _interp_function(t: np.ndarray, values: np.ndarray) -> Callable[[float], float]:
@@ -209,15 +221,10 @@ def _simulated(phase, T, x0, x1, controls, t_x, state_bounds, parameters, strict
             raise SolveError(f"phase '{phase.name}': the guess simulation failed: {exc}") from None
         log.info("phase '%s': guess simulation failed (%s); using linear interpolation", phase.name, exc)
         return None
-    X = np.vstack([np.interp(t_x, sim.time, sim.states[n]) for n in model.state_names])
-    for i, n in enumerate(model.state_names):
-        if x1[n] is not None:
-            X[i] += (x1[n] - X[i, -1]) * t_x / T
-    lo, hi = state_bounds
-    scale = np.abs(model.states.nominal).reshape(-1, 1)
-    outside = (lo - 1e-6 * scale > X) | (hi + 1e-6 * scale < X)
-    if not strict and np.any(outside):
-        bad = model.state_names[int(np.where(outside.any(axis=1))[0][0])]
+    X = _corrected(model, np.vstack([np.interp(t_x, sim.time, sim.states[n]) for n in model.state_names]),
+                   x1, t_x, T)  # fmt: skip
+    bad = _outside(model, X, state_bounds)
+    if not strict and bad is not None:
         log.info(
             "phase '%s': guess simulation leaves the bounds of %s; using linear interpolation",
             phase.name,

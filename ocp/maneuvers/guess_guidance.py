@@ -19,6 +19,9 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ocp.core.cache import cached
+from ocp.simulation.rk4 import rk4_step_function
+
 STEPS = 200  # RK4 steps over the phase
 FINAL_WEIGHT = 10.0
 
@@ -64,26 +67,18 @@ def guided_states(model, T: float, x0: dict, x1: dict, u0: np.ndarray, p: np.nda
     # the controls' range over the phase (the first node's may be fixed by an initial condition)
     lo_u, hi_u = control_bounds[0].min(axis=1), control_bounds[1].max(axis=1)
     dt = T / STEPS
-    f = model.dynamics
-
-    def rate(t, x):
-        s = min(max(t / T, 0.0), 1.0)
-        r = xs + (target - xs) * s * s * (3 - 2 * s)
-        u = np.clip(u0 - K @ (x - r), lo_u, hi_u)
-        return np.asarray(f(x, u, p)).reshape(-1)
-
+    step = cached(model, "guidance_rk4_step", lambda: rk4_step_function(
+        model.dynamics, len(names), len(model.controls), len(model.parameters)))  # fmt: skip
     times, X = [0.0], [xs.copy()]
     x = xs.copy()
-    for k in range(STEPS):
-        t = k * dt
-        k1 = rate(t, x)
-        k2 = rate(t + dt / 2, x + dt / 2 * k1)
-        k3 = rate(t + dt / 2, x + dt / 2 * k2)
-        k4 = rate(t + dt, x + dt * k3)
-        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    for k in range(STEPS):  # the feedback held over each step, as the guess simulation holds controls
+        s = k / STEPS
+        r = xs + (target - xs) * s * s * (3 - 2 * s)
+        u = np.clip(u0 - K @ (x - r), lo_u, hi_u)
+        x = np.asarray(step(x, u, p, dt)).reshape(-1)
         if not np.all(np.isfinite(x)):
             return None
-        times.append(t + dt)
+        times.append((k + 1) * dt)
         X.append(x.copy())
     X = np.array(X).T
     return np.vstack([np.interp(t_x, times, row) for row in X])

@@ -214,7 +214,7 @@ class ManeuverNLP:
             "print_time": False,
             "expand": self.derivatives == "expand",
             "error_on_fail": False,
-            "calc_lam_p": False,  # not used; it would differentiate compiled node functions
+            "calc_lam_p": False,  # the parameters' multipliers are not used: do not build them
             **self._derivative_options,
         }
         if self.monitor is not None:

@@ -68,16 +68,14 @@ def node_evaluators(model, rows: list[int], hessian: bool = True) -> tuple[ca.Fu
     """The node's Jacobian and (with ``hessian``) Lagrangian Hessian for the outputs ``rows`` as
     they are evaluated: compiled where the cache holds them (:mod:`ocp.maneuvers.compiled_nodes`)."""
 
-    def build(which: int):
-        def make():
-            fn = _node_derivatives(node_function(model), rows)[which]
-            return fn, plan(fn)
-
-        return make
-
-    jac = evaluator(*cached(model, ("node_jacobian", tuple(rows)), build(0)))
-    hess = evaluator(*cached(model, ("node_hessian", tuple(rows)), build(1))) if hessian else None
-    return jac, hess
+    key = tuple(rows)
+    jac_sx, hess_sx = cached(
+        model, ("node_derivatives", key), lambda: _node_derivatives(node_function(model), rows)
+    )
+    jac = evaluator(jac_sx, cached(model, ("node_jacobian_build", key), lambda: plan(jac_sx)))
+    if not hessian:
+        return jac, None
+    return jac, evaluator(hess_sx, cached(model, ("node_hessian_build", key), lambda: plan(hess_sx)))
 
 
 class NodeDerivatives:

@@ -166,10 +166,8 @@ class Phase:
         return self
 
     def _conditions(self, target: dict, where: str, point, controls: bool, conditions: dict) -> None:
-        adapt = getattr(self.model, "adapt_point", None)  # a model with actuators, for instance
-        if point is not None and adapt is not None:
-            point = adapt(point, controls)
         if point is not None:
+            point = self.model.adapt_point(point, controls)
             for attr in ("state", "controls"):
                 if not isinstance(getattr(point, attr, None), Mapping):
                     raise InputError(f"phase '{self.name}': a trim point needs a '.{attr}' dict by name")
@@ -265,7 +263,7 @@ class Phase:
     def rate_limits(self, **limits) -> Phase:
         """Control-rate bounds ``control=limit`` (symmetric) or ``control=(lower, upper)``, SI per s."""
         for n, v in limits.items():
-            if n in getattr(self.model, "actuated", ()):
+            if n in self.model.actuated:
                 raise InputError(
                     f"phase '{self.name}': {n} is driven through an actuator, whose rate_limit bounds "
                     f"its rate; rate limits are for controls: {', '.join(self.model.control_names)}"

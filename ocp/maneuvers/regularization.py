@@ -12,8 +12,8 @@ where ``r`` is the control's rate limit (its largest magnitude), ``J_ref`` the o
 scale and ``T_ref`` the sum of the phases' duration guesses. The command of a control behind an
 actuator model (:mod:`ocp.maneuvers.actuators`) counts as rate-limited, with the actuator's rate
 limit (or its travel's nominal magnitude over its time constant) as ``r``. Controls without a rate
-limit are left alone: such a control is a mathematical one, whose optimum may well be bang-bang. The integral is taken over the control nodes as first differences. With the default
-weight (:data:`DEFAULT_WEIGHT`) the objective changes in about its sixth digit; the solution
+limit are left alone: such a control is a mathematical one, whose optimum may well be bang-bang.
+The integral is taken over the control nodes as first differences. With the default weight (:data:`DEFAULT_WEIGHT`) the objective changes in about its sixth digit; the solution
 reports the objective without the penalty and the penalty's value beside it, so the change is
 never hidden. ``weight = 0`` turns it off.
 """
@@ -64,7 +64,7 @@ def rate_penalty(layouts, weight: float, reference: float):
         if nodes.size < 2 or L.U.shape[0] == 0:
             continue
         ds = np.diff(nodes)
-        commands = getattr(L.phase.model, "command_rate_scales", {})  # actuator commands
+        commands = L.phase.model.command_rate_scales  # actuator commands
         for i, name in enumerate(L.phase.model.control_names):
             if name in L.phase.rates:
                 r = rate_scale(L.phase, name, float(L.su[i]))
