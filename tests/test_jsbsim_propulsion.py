@@ -253,8 +253,8 @@ def test_engine_controls_ganged_or_separate():
 
 @needs_jsbsim
 def test_unsupported_engine_names_the_element():
-    with pytest.raises(ocp.core.errors.ModelError, match=r"<numboostspeeds> at .*propulsion='thrust'"):
-        ocp.load_model("jsbsim:p51d")
+    with pytest.raises(ocp.core.errors.ModelError, match=r"<electric_engine> at .*propulsion='thrust'"):
+        ocp.load_model("jsbsim:Pterosaur")
     assert "thrust" in ocp.load_model("jsbsim", aircraft="c310", propulsion="thrust").control_names
 
 

@@ -7,8 +7,9 @@ way, with a first-order lag of JSBSim's default time step (:data:`LAG_TIME_S`, 1
 acceleration read: a state whose derivative is ``(value - state) / LAG_TIME_S``, ``value`` being
 the acceleration the current forces and moments give. At a steady state (every trim) the state is
 the acceleration itself, exactly; in motion it trails it by about a frame, as JSBSim's does. The
-same holds for ``aero/cl-squared`` (JSBSim's previous-frame lift coefficient squared) where the
-lift depends on alpha-dot (or beta-dot): its target is the current one; the lag keeps alpha-dot
+same holds for ``aero/cl-squared`` (JSBSim's previous-frame lift coefficient squared) and
+``forces/load-factor`` (its previous-frame lift over the weight) where the lift depends on
+alpha-dot (or beta-dot): the target is the current one; the lag keeps alpha-dot
 out of the forces non-linearly, as the model's alpha-dot equations need.
 
 FGAuxiliary's definitions (body axes, JSBSim units): the specific force ``F/m`` (aerodynamic and
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from ocp.jsbsim.aero import CL_SQUARED_NOW
+from ocp.jsbsim.aero import LIFT_LAGGED
 from ocp.jsbsim.units import FT
 
 G0 = 9.80665  # m/s^2
@@ -42,6 +43,8 @@ LAGGED = {
     # the previous frame's lift coefficient squared, lagged only where the lift depends on alpha-dot
     # (a current one would put alpha-dot non-linearly into the forces)
     "aero/cl-squared": ("cl_squared", "-", 1.0),
+    # and the previous frame's lift over the weight (FGAuxiliary's forces/load-factor), likewise
+    "forces/load-factor": ("load_factor", "-", 1.0),
 }
 FROM_FORCES = tuple(p for p in LAGGED if p.startswith("accelerations/"))
 
@@ -56,7 +59,9 @@ def state_variable_fields(prop: str) -> dict:
         "description": f"JSBSim's {prop} as its flight controls read it: the previous frame's value, a "
         f"first-order lag of {LAG_TIME_S:.6g} s",
         "nominal": nominal,
-        "default": -nominal if name in ("n_pilot_z", "a_pilot_z") else (nominal if name == "n_z" else 0.0),
+        "default": -nominal
+        if name in ("n_pilot_z", "a_pilot_z")
+        else (nominal if name in ("n_z", "load_factor") else 0.0),
         **({"lower": 0.0} if name == "cl_squared" else {}),
     }
 
@@ -98,10 +103,13 @@ def steady_values(model, state, controls) -> dict:
     return out
 
 
-def steady_cl_squared(model, state, controls, settled: dict):
-    """The lift coefficient squared of the steady state (alpha-dot 0) with the other model states
-    ``settled`` (engines, flight controls): the guess of the ``cl_squared`` lag state."""
+def steady_lift_lags(model, state, controls, settled: dict) -> dict:
+    """The lift coefficient squared and the load factor of the steady state (alpha-dot 0) with the
+    other model states ``settled`` (engines, flight controls): the guesses of the ``cl_squared``
+    and ``load_factor`` lag states the model has."""
     x = ca.vertcat(*[settled.get(n, state[n]) for n in model.state_names])
     u = ca.vertcat(*[controls[n] for n in model.control_names])
     fs, _ = model.flight_state(x, u, ca.DM(model.parameters.to_array({})), 0.0, 0.0)
-    return model._evaluate(fs)[3].get(CL_SQUARED_NOW, model.data.document)
+    found = model._evaluate(fs)[3]
+    return {LAGGED[prop][0]: found.get(now, model.data.document)
+            for prop, now in LIFT_LAGGED.items() if prop in model.lagged}  # fmt: skip

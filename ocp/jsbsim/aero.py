@@ -7,8 +7,9 @@ positive up). Moment axes: ``ROLL PITCH YAW`` about body axes (or ``frame="STABI
 about the AERORP; a function with ``apply_at_cg="true"`` acts at the c.g. The moments about the c.g.
 are M = M_rp + r x F with r the AERORP from the c.g. (body axes, ft). Everything in lbf and lbf ft.
 
-``aero/cl-squared`` is the square of the lift coefficient of the same state (JSBSim uses the previous
-time step's lift, equal to it at steady state); ``aero/stall-hyst-norm`` is 1 above the hysteresis
+``aero/cl-squared`` is the square of the lift coefficient of the same state and ``forces/load-factor``
+the lift over the weight (FGAuxiliary's, ``lift / (mass g0)``; JSBSim uses the previous time step's
+lift for both, equal to it at steady state); ``aero/stall-hyst-norm`` is 1 above the hysteresis
 limit's maximum and 0 below it (the unstalled branch between the limits, as when alpha increases
 from the attached flow); ``aero_ref_pt_shift_x`` is supported.
 """
@@ -39,6 +40,10 @@ def stability_to_body(alpha):
 
 CL_SQUARED_NOW = "ocp/cl-squared-now"
 """The current state's lift coefficient squared (the target of the ``aero/cl-squared`` lag state)."""
+LOAD_FACTOR_NOW = "ocp/load-factor-now"
+"""The current state's lift over the weight (the target of the ``forces/load-factor`` lag state)."""
+#: the properties of the previous frame's lift -> the current state's value (their lag states' target)
+LIFT_LAGGED = {"aero/cl-squared": CL_SQUARED_NOW, "forces/load-factor": LOAD_FACTOR_NOW}
 
 
 class Aerodynamics:
@@ -65,11 +70,13 @@ class Aerodynamics:
         self.force_frame = self.force_frame or "WIND"
         self.moment_frame = self.moment_frame or "BODY"
         self._hysteresis()
-        # the lift coefficient squared of this state; JSBSim's aero/cl-squared is the previous
-        # frame's, which the model makes a lag state when the lift depends on alpha-dot
-        resolver.define(CL_SQUARED_NOW, self._cl_squared, node, "the lift of the same state")
-        if "aero/cl-squared" not in resolver.base:
-            resolver.define("aero/cl-squared", self._cl_squared, node, "the lift of the same state")
+        # the lift coefficient squared and the load factor of this state; JSBSim's are the previous
+        # frame's, which the model makes lag states when the lift depends on alpha-dot
+        builds = {"aero/cl-squared": self._cl_squared, "forces/load-factor": self._load_factor}
+        for prop, now in LIFT_LAGGED.items():
+            resolver.define(now, builds[prop], node, "the lift of the same state")
+            if prop not in resolver.base:
+                resolver.define(prop, builds[prop], node, "the lift of the same state")
 
     def _define(self, fn: Node, axis: str | None) -> str:
         name = fn.attrib.get("name") or f"aero/{axis or 'function'}@{fn.file}:{fn.line}"
@@ -101,7 +108,7 @@ class Aerodynamics:
         elif name != "SIDE":
             raise axis.error(f"unknown axis '{name}'")
         for fn in axis.children:
-            if fn.tag == "description":
+            if fn.tag in ("description", "documentation"):
                 continue
             if fn.tag != "function":
                 raise fn.error(f"an <axis> holds <function> elements, not <{fn.tag}>")
@@ -172,10 +179,17 @@ class Aerodynamics:
         return force + force_cg, moment
 
     def _cl_squared(self, r: Resolver):
+        return (self._lift(r) / r.get("aero/qbar-area", self.node)) ** 2
+
+    def _load_factor(self, r: Resolver):
+        return self._lift(r) / r.get("inertia/weight-lbs", self.node)
+
+    def _lift(self, r: Resolver):
+        """The aerodynamic lift (lbf, wind axes, positive up)."""
         if self.force_frame == "WIND":  # the lift is the LIFT axis itself
             lift = sum((r.get(p, self.node) for p, _ in self.force_terms[2]), 0.0)
         else:
             force = self._to_body(self._native(False)) + self._to_body(self._native(True))
             alpha, beta = r.get("aero/alpha-rad", self.node), r.get("aero/beta-rad", self.node)
             lift = -ca.mtimes(wind_to_body(alpha, beta).T, force)[2]
-        return (lift / r.get("aero/qbar-area", self.node)) ** 2
+        return lift

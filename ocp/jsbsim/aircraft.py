@@ -14,7 +14,7 @@ from ocp.jsbsim.aero import Aerodynamics
 from ocp.jsbsim.fcs import register_system
 from ocp.jsbsim.files import AircraftFiles, Node, load_section, locate_aircraft, parse
 from ocp.jsbsim.mass import MassBalance, Metrics, read_mass_balance, read_metrics, structural_to_body
-from ocp.jsbsim.properties import AirData, Resolver, state_properties
+from ocp.jsbsim.properties import AirData, Resolver, normalize, state_properties
 from ocp.jsbsim.propulsion import Propulsion
 from ocp.jsbsim.units import triplet, value
 
@@ -136,6 +136,10 @@ class JSBSimData:
         resolver.fcs_values = fcs_values
         for system in self.systems:
             register_system(system, resolver, self.fcs_dynamics)
+        for section in (self.aero_node, self.propulsion):  # their <property> declarations, as JSBSim's
+            for declared in section.findall("property") if section is not None else []:  # models load them
+                name = normalize(declared.text)
+                resolver.constants.setdefault(name, float(declared.attrib.get("value", 0.0)))
         if self.engines is not None:
             self.engines.register(resolver)
         if "gear/gear-pos-norm" not in resolver.definitions and "gear/gear-pos-norm" not in base:

@@ -34,9 +34,10 @@ from ocp.core.errors import InputError
 from ocp.core.model import ReferenceGeometry, positive
 from ocp.core.variables import Variable
 from ocp.jsbsim import accelerations, engine_properties, fcs_states
-from ocp.jsbsim.aero import CL_SQUARED_NOW
+from ocp.jsbsim.aero import LIFT_LAGGED
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
 from ocp.jsbsim.envelope import data_envelope, table_nodes
+from ocp.jsbsim.mass import SLUGTOLB
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import ENGINE_CONTROLS, EngineInputs, total_pressure
 from ocp.jsbsim.units import FT, IN, LBF, LBM, PSF, SLUG_FT2, SLUG_FT3
@@ -115,13 +116,20 @@ class JSBSimAircraft(RigidBodyAircraft):
         }
         outputs = engine_properties.output_symbols(self.engines)
         commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
+        engines = self.engines.engines if self.engines is not None else []
+        probe = self.data.resolver(air, commands, self.data.mass.cg, {})
+        self.computed_mixture = {e.index for e in engines if self.engines.mixture_is_computed(probe, e)}
+        if self.engines is not None:  # the engine commands, which the aerodynamics may read too
+            engine_controls = {v.name: ca.SX.sym(v.name) for v in self._engine_controls()}
+            commands.update(self.engines.commands(engine_controls, self.computed_mixture))
         force, moment, found = self.data.forces(
             air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
         )
-        cl_squared = found.get(CL_SQUARED_NOW, self.data.document)
         rates = ca.vertcat(air.alphadot, air.betadot)
-        if "aero/cl-squared" in found.cache and ca.depends_on(cl_squared, rates):
-            lag["aero/cl-squared"] = ca.SX.sym("aero/cl-squared")  # the previous frame's, as a lag state
+        lift_lagged = [prop for prop, now in LIFT_LAGGED.items()
+                       if prop in found.cache and ca.depends_on(found.get(now, self.data.document), rates)]  # fmt: skip
+        if lift_lagged:
+            lag.update({prop: ca.SX.sym(prop) for prop in lift_lagged})  # the previous frame's, as lag states
             force, moment, found = self.data.forces(
                 air, commands, self.data.mass.cg, {**lag, **engine_states, **outputs}
             )
@@ -134,10 +142,6 @@ class JSBSimAircraft(RigidBodyAircraft):
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
         self.lagged = [prop for prop in lag if ca.depends_on(both, lag[prop])]
         self._lag_symbols = {prop: lag[prop] for prop in self.lagged} | engine_states | outputs
-        resolver = self.data.resolver(air, {COMMANDS[k][0]: symbols[k] for k in COMMANDS}, self.data.mass.cg,
-                                      self._lag_symbols)  # fmt: skip
-        engines = self.engines.engines if self.engines is not None else []
-        self.computed_mixture = {e.index for e in engines if self.engines.mixture_is_computed(resolver, e)}
         self._find_envelope(air, symbols)
         return used
 
@@ -145,7 +149,6 @@ class JSBSimAircraft(RigidBodyAircraft):
         """The data envelope (:mod:`ocp.jsbsim.envelope`) from the tables that the forces and the
         engines translate, built once with symbolic inputs."""
         commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
-        _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
         roots = [self.data.aero_node]
         if self.engines is not None:
             names = {
@@ -156,7 +159,8 @@ class JSBSimAircraft(RigidBodyAircraft):
             for e in self.engines.engines:
                 roots.extend(getattr(e.engine, "functions", {}).values())
             commands.update(self.engines.commands({n: ca.SX.sym(n) for n in names}, self.computed_mixture))
-            _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
+        _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
+        if self.engines is not None:
             v = ca.SX.sym("v", 3)
             env = EngineInputs(uvw=v, pqr=v, pqr_inertial=v, rho=air.rho, pressure=air.pressure,
                                total_pressure=air.pressure, temperature=air.temperature,
@@ -262,6 +266,8 @@ class JSBSimAircraft(RigidBodyAircraft):
                   for prop in self.lagged}  # fmt: skip
         fcs = {name: fs.extra_states[name] for name in self.fcs_declared} if self.fcs_declared else None
         given = {**engine_properties.state_properties(self.engines, fs.extra_states), **lagged}
+        mass_lb = fs.parameters["mass"] / LBM  # the mass as loaded, a parameter
+        given.update({"inertia/weight-lbs": mass_lb, "inertia/mass-slugs": mass_lb / SLUGTOLB})
         cg = self.cg_structural_in(fs.parameters)
         if self.engine_outputs_used:  # the engines first, with their own resolver, as JSBSim runs them
             first = self.data.resolver(air_data(fs), commands, cg, {**given, **(overrides or {})}, fcs)
@@ -346,9 +352,9 @@ class JSBSimAircraft(RigidBodyAircraft):
             pqr_dot = ca.solve(mp.inertia, moment - ca.cross(w, mp.inertia @ w))
             now = accelerations.values(ca.vertsplit(force / mp.mass), ca.vertsplit(w), ca.vertsplit(pqr_dot),
                                        self._eye_arm(fs.parameters))  # fmt: skip
-            if "aero/cl-squared" in self.lagged:
-                current = self._evaluate(fs)[3].get(CL_SQUARED_NOW, self.data.document)
-                now["aero/cl-squared"] = current
+            for prop, current in LIFT_LAGGED.items():
+                if prop in self.lagged:
+                    now[prop] = self._evaluate(fs)[3].get(current, self.data.document)
             for prop in self.lagged:
                 name = accelerations.LAGGED[prop][0]
                 out[name] = (now[prop] - fs.extra_states[name]) / accelerations.LAG_TIME_S
@@ -390,8 +396,8 @@ class JSBSimAircraft(RigidBodyAircraft):
             u = ca.vertcat(*[controls[n] for n in self.control_names])
             fs, _ = self.flight_state(x, u, ca.DM(self.parameters.to_array({})), 0.0, 0.0)
             out.update(self.engines.steady_states(self.jsbsim_forces(fs)[2], self.engine_inputs(fs)))
-        if "aero/cl-squared" in self.lagged:  # last: the lift of the settled state
-            out["cl_squared"] = accelerations.steady_cl_squared(self, state, controls, out)
+        if any(prop in self.lagged for prop in LIFT_LAGGED):  # last: the lift of the settled state
+            out.update(accelerations.steady_lift_lags(self, state, controls, out))
         return out
 
     @property

@@ -9,8 +9,8 @@ speed, volumetric efficiency and its compression-ratio correction; the fuel flow
 times the mixture efficiency, less static friction; the pumping and friction mean effective
 pressures. Simplifications (steady running flight): the engine runs (magnetos both, fuel not
 starved; JSBSim stops it below 0.8 idle RPM or under 0.125 indicated hp), the manifold pressure is
-at its steady value (FGPiston lags it by ``man-press-lag``, 1 s by default), no starter, and
-supercharging (``numboostspeeds``) is not translated (a ModelError).
+at its steady value (FGPiston lags it by ``man-press-lag``, 1 s by default), no starter.
+Supercharging (``numboostspeeds``): :mod:`ocp.jsbsim.supercharger`.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from __future__ import annotations
 import casadi as ca
 
 from ocp.jsbsim.files import Node
+from ocp.jsbsim.supercharger import Supercharger
 from ocp.jsbsim.tables import interpolate
 
 INHGTOPA = 3386.38
@@ -52,10 +53,10 @@ class Piston:
     def __init__(self, node: Node, index: int):
         self.node = node
         self.index = index
-        if node.find("numboostspeeds") is not None and node.find("numboostspeeds").number() > 0:
-            raise node.find("numboostspeeds").error(
-                "supercharged piston engines are not translated; use propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
-            )
+        boosted = node.find("numboostspeeds") is not None and node.find("numboostspeeds").number() > 0
+        self.supercharger = Supercharger(node) if boosted else None
+        if self.supercharger is not None and not self.supercharger.active:
+            self.supercharger = None  # no speed passes FGPiston's check: it runs unboosted
         for table in node.findall("table"):
             raise table.error("piston-engine COMBUSTION/MIXTURE tables are not translated yet")
 
@@ -117,14 +118,17 @@ class Piston:
         piston_speed = rpm * self.stroke / 360.0  # ft/s
         z_throttle = (1 - throttle) ** 2 * self.z_throttle
         z_engine = ca.if_else(piston_speed > 0, self.peak_piston_speed / piston_speed, 999999.0)
-        manifold = p_ram * z_engine / (z_engine + self.z_airbox + z_throttle)  # Pa
-        pmep = (manifold - p_amb) * self.volumetric_efficiency
+        throttled = p_ram * z_engine / (z_engine + self.z_airbox + z_throttle)  # Pa, FGPiston's TMAP
+        pmep = (throttled - p_amb) * self.volumetric_efficiency
+        boost = self.supercharger
+        manifold = throttled if boost is None else boost.manifold(throttled, rpm, throttle, p_amb)
         gamma = 1.3
         cr = self.compression_ratio
         ratio = ca.fmin(ca.if_else(manifold < 1.0, cr, p_amb / manifold), cr)
         ve = (gamma - 1) / gamma + (cr - ratio) / (gamma * (cr - 1))
         swept = self.displacement_si * (rpm / 60) / 2
-        m_dot_air = swept * self.volumetric_efficiency * ve * manifold / (R_AIR * t_amb)  # kg/s
+        air_volume_flow = swept * self.volumetric_efficiency * ve  # m^3/s
+        m_dot_air = air_volume_flow * manifold / (R_AIR * t_amb)  # kg/s
         equivalence = 1.3 * mixture * 101325.0 / p_amb
         fuel_pph = m_dot_air * equivalence / 14.7 * 2.2046 * 3600
         efficiency = interpolate(equivalence / 14.7, list(MIXTURE_EFFICIENCY[0]), list(MIXTURE_EFFICIENCY[1]))
@@ -132,4 +136,6 @@ class Piston:
         indicated_hp = fuel_pph / self.isfc * efficiency - self.static_friction_hp
         pumping_hp = (pmep + fmep) * self.displacement_si * rpm / (self.cycles * 22371)
         hp = indicated_hp + pumping_hp
+        if boost is not None:
+            hp = hp - boost.loss_hp(throttled, manifold, air_volume_flow)
         return {"power": hp * HPTOFTLBSSEC, "hp": hp, "map_inhg": manifold / INHGTOPA, "fuel_pph": fuel_pph}

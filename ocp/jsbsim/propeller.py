@@ -10,7 +10,8 @@ the air speed along the thruster axis at the propeller (body velocity plus ``ome
 moment is the reaction torque ``-sense P_engine / omega`` about the thruster axis, the gyroscopic
 term ``pqr x (Ixx omega sense)`` as JSBSim writes it, and the p-factor: the thrust acts off the
 axis by ``p_factor * angle`` inches, ``angle`` being the local flow angle against the propeller
-axis including the momentum-theory induced velocity.
+axis including the momentum-theory induced velocity. ``sense`` and ``p_factor`` are read where
+FGPropeller reads them, in the aircraft's ``<thruster>`` element: a propeller file's own are ignored.
 
 A constant-speed propeller (``minpitch`` != ``maxpitch`` and a ``<maxrpm>``) has a second state,
 its governor: FGPropeller moves the blade angle at ``RPM - RPM command`` deg/s, the command being
@@ -113,14 +114,14 @@ class Propeller:
 
     kind = "propeller"
 
-    def __init__(self, node: Node, location_in, index: int):
+    def __init__(self, node: Node, location_in, index: int, local: Node | None = None):
         self.node = node
         self.location_in = location_in
         self.index = index
         self.mT = transform(node)
 
-        def num(tag, default, unit=None):
-            el = node.find(tag)
+        def num(tag, default, unit=None, where=node):
+            el = where.find(tag)
             if el is None:
                 return default
             return value(el, unit) if unit else el.number()
@@ -132,11 +133,12 @@ class Propeller:
         self.max_pitch = num("maxpitch", 0.0)
         self.ct_factor = num("ct_factor", 1.0)
         self.cp_factor = num("cp_factor", 1.0)
-        sense = num("sense", 1.0)
+        local = node if local is None else local  # the aircraft's <thruster> element
+        sense = num("sense", 1.0, where=local)
         self.sense = 1.0 if sense >= 0.0 else -1.0
-        self.p_factor = num("p_factor", 0.0)
+        self.p_factor = num("p_factor", 0.0, where=local)
         if self.p_factor < 0:
-            raise node.require("p_factor").error("the p-factor must not be negative")
+            raise local.require("p_factor").error("the p-factor must not be negative")
         version = float(node.attrib.get("version", "1") or 1)
         self.sense_multiplier = -1.0 if version > 1.0 else 1.0
         tables = {}
@@ -280,7 +282,7 @@ class DirectThruster:
 
     kind = "direct"
 
-    def __init__(self, node: Node, location_in, index: int):
+    def __init__(self, node: Node, location_in, index: int, local: Node | None = None):
         self.node = node
         self.location_in = location_in
         self.index = index

@@ -271,6 +271,7 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
     ca_, sa, cb, sb = ca.cos(s.alpha), ca.sin(s.alpha), ca.cos(s.beta), ca.sin(s.beta)
     u, v, w = s.vt * ca_ * cb, s.vt * sb, s.vt * sa * cb
     cphi, sphi, cth, sth = ca.cos(s.phi), ca.sin(s.phi), ca.cos(s.theta), ca.sin(s.theta)
+    cpsi, spsi = ca.cos(s.psi), ca.sin(s.psi)
     qbar = 0.5 * s.rho * s.vt**2
     S, b, c = metrics["wingarea"], metrics["wingspan"], metrics["chord"]
     # height of the reference point above the c.g.: minus the down component of the offset
@@ -296,6 +297,13 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
         "velocities/ve-fps": ca.sqrt(2 * qbar / STD_SL_DENSITY),
         "velocities/ve-kts": ca.sqrt(2 * qbar / STD_SL_DENSITY) / KTSTOFPS,
         "velocities/h-dot-fps": h_dot,
+        # the local (north, east, down) velocity: no wind, so the air velocity turned by the attitude
+        "velocities/v-north-fps": u * cth * cpsi + v * (sphi * sth * cpsi - cphi * spsi) + w * (cphi * sth * cpsi + sphi * spsi),
+        "velocities/v-east-fps": u * cth * spsi + v * (sphi * sth * spsi + cphi * cpsi) + w * (cphi * sth * spsi - sphi * cpsi),
+        "velocities/v-down-fps": -h_dot,
+        # FGAuxiliary's flight-path angle, atan2(climb rate, ground speed), with no wind
+        "flight-path/gamma-rad": ca.atan2(h_dot, ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0))),
+        "flight-path/gamma-deg": ca.atan2(h_dot, ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0))) * RADTODEG,
         "aero/alpha-rad": s.alpha, "aero/beta-rad": s.beta,
         "aero/alpha-deg": s.alpha * RADTODEG, "aero/beta-deg": s.beta * RADTODEG,
         "aero/mag-beta-rad": ca.fabs(s.beta), "aero/mag-beta-deg": ca.fabs(s.beta) * RADTODEG,

@@ -76,7 +76,7 @@ class Engine:
         if thruster.tag not in _THRUSTERS:
             raise thruster.error(f"the thruster type <{thruster.tag}> is not translated (propeller, direct)")
         location = triplet(local.require("location"), "IN")
-        self.thruster = _THRUSTERS[thruster.tag](thruster, location, index)
+        self.thruster = _THRUSTERS[thruster.tag](thruster, location, index, local)
         if (self.engine.kind == "piston") != (self.thruster.kind == "propeller"):
             raise thruster.error(
                 f"a {self.engine.kind} engine with a {thruster.tag} thruster is not translated"
@@ -115,9 +115,21 @@ class Propulsion:
         return kind if self.engine_controls == "ganged" else f"{kind}_{engine.index + 1}"
 
     def register(self, resolver: Resolver):
+        """The engines' properties; called after the systems are registered. FGFCS sets each
+        engine's throttle (and mixture and propeller) position to its command before the systems
+        run, so a position no component writes reads the command."""
         for e in self.engines:
             if e.engine.kind == "turbine":
                 e.engine.register(resolver)
+            what = ["throttle"] + (["mixture"] if e.engine.kind == "piston" else [])
+            what += ["advance"] if self.governed(e) else []
+            for kind in what:
+                pos = f"fcs/{kind}-pos-norm[{e.index}]"
+                if normalize(pos) not in resolver.definitions:
+                    cmd = f"fcs/{kind}-cmd-norm[{e.index}]"
+                    resolver.define(
+                        pos, lambda r, cmd=cmd, e=e: r.get(cmd, e.node), e.node, f"the command {cmd}"
+                    )
 
     def mixture_is_computed(self, resolver: Resolver, engine: Engine) -> bool:
         """Whether a flight-control or system component writes the engine's mixture command (a

@@ -14,7 +14,8 @@ CFM56 near full power). The thrust is FGTurbine's Run(): ``idle + (mil - idle) N
 the afterburner (``augmented`` 1) by ``augmethod`` 2 adds ``(maxthrust AugThrust - thrust)
 min(throttle - 1, 1)`` for a throttle position above 1, and by ``augmethod`` 1 switches to
 ``maxthrust AugThrust`` above throttle 0.99 and N2 97 % (a switch, translated as one: it is not
-differentiable there). Out of scope: starting, stall, seizure, water injection (its command stays
+differentiable there). ``augmethod`` 0 leaves the afterburner to a flag that FGTurbine neither
+ties to a property nor sets in flight, so it stays off, as it does in JSBSim. Out of scope: starting, stall, seizure, water injection (its command stays
 off), reversers; N1, EGT,
 fuel flow and oil are not states (they do not act on the thrust).
 """
@@ -61,9 +62,9 @@ class Turbine:
         self.augmented = int(num("augmented", 0))
         self.aug_method = int(num("augmethod", 0))
         # water injection (``injected`` 1) acts only while its command is on, which is off here
-        if self.augmented == 1 and self.aug_method not in (1, 2):
+        if self.augmented == 1 and self.aug_method not in (0, 1, 2):
             el = node.find("augmethod") or node
-            raise el.error("augmethod 0 (afterburner switched by a property) is not translated; 1 or 2 are")
+            raise el.error(f"augmethod {self.aug_method} is not one of JSBSim's (0, 1, 2)")
         self.functions = {}
         for fn in node.findall("function"):
             name = fn.attrib.get("name", "")
