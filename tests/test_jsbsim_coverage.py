@@ -39,10 +39,16 @@ def test_markdown_marks_each_column_and_counts():
          "reason": "ModelError: a | b"},
     ]  # fmt: skip
     lines = coverage.markdown(rows).splitlines()
-    assert lines[2] == "| a | yes | yes | yes | yes | 100 kt, 5000 ft |  |"
-    assert lines[3] == "| g | yes | yes | n/a | n/a |  | no throttle |"
-    assert lines[4] == "| x | no | no | no | no |  | ModelError: a \\| b |"
+    assert lines[2] == "| a | yes | yes | yes | yes | n/a | 100 kt, 5000 ft |  |"
+    assert lines[3] == "| g | yes | yes | n/a | n/a | n/a |  | no throttle |"
+    assert lines[4] == "| x | no | no | no | no | n/a |  | ModelError: a \\| b |"
     assert lines[-1] == "3 aircraft: 2 imports, 2 evaluates, 1 trims, 1 matches."
+    rows[0]["jsbsim_trims"], rows[1]["jsbsim_trims"], rows[2]["jsbsim_trims"] = True, None, True
+    lines = coverage.markdown(rows).splitlines()
+    assert lines[2] == "| a | yes | yes | yes | yes | yes | 100 kt, 5000 ft |  |"
+    assert lines[-1] == (
+        "3 aircraft: 2 imports, 2 evaluates, 1 trims, 1 matches; JSBSim's own trim succeeds for 2, of which 1 match."
+    )
 
 
 def test_command_line_without_aircraft_folder_is_one_line_error(tmp_path, capsys):
@@ -63,10 +69,13 @@ def test_rows_for_a_working_a_refused_and_an_unpowered_aircraft(tmp_path):
     assert row["differences"]["alpha_deg"] < coverage.ALPHA_TOL_DEG
     assert row["ocp_in_jsbsim"]["linear_ft_s2"] < row["jsbsim"]["linear_ft_s2"] + coverage.LINEAR_STEADY_TOL
     json.dumps(row, allow_nan=False)  # strict JSON
+    assert row["jsbsim_trims"] is True
     refused = coverage.check_aircraft("X15", root, True)
     assert not refused["imports"] and "<rocket_engine>" in refused["reason"]
+    assert refused["jsbsim_trims"] is False  # JSBSim's own trim of the rocket plane fails as well
     glider = coverage.check_aircraft("SGS", root, True)
     assert glider["imports"] and glider["evaluates"] and glider["trims"] is None
+    assert glider["jsbsim_trims"] is None  # no engines: no level cruise in JSBSim either
     out = tmp_path / "rows.json"
     assert coverage.main(["--only", "X15", "--json", str(out), "--markdown", str(tmp_path / "t.md")]) == 0
     assert json.loads(out.read_text())[0]["aircraft"] == "X15"

@@ -14,7 +14,16 @@ Run: ``python -m ocp.jsbsim.coverage [--root DIR] [--only NAME ...] [--json FILE
   JSBSim's forces carry in its trim (its gravity falls with altitude and its Earth rotates; the
   model's Earth is flat and still), and the ocp trim set as JSBSim's initial condition is as steady in
   JSBSim as JSBSim's own trim (the largest body acceleration, in ft/s^2 and rad/s^2, within
-  0.05 ft/s^2 and 1e-3 rad/s^2 of it).
+  0.05 ft/s^2 and 1e-3 rad/s^2 of it). JSBSim's turboprop delivers no power in the zero-time-step
+  frames of its trim (FGTurboProp's trim phase), so its own trim of a turboprop aircraft leaves
+  out the propellers' reaction torque; the ocp trim of such an aircraft is therefore evaluated in
+  running frames with JSBSim's integrators off (:func:`ocp.jsbsim.reference.running_frames`),
+  against the steadiness JSBSim's trim reports for itself (its own trim in running frames is
+  recorded too).
+
+**JSBSim trims** (beside the four, for the record): whether JSBSim's own trim succeeds at one of
+the cruise speeds (from JSBSim's own weight and wing area where the row did not get to compare;
+n/a without engines), so that the table shows which aircraft JSBSim itself can trim.
 
 The cruise condition is 5000 ft and the speed at which the lift coefficient is 0.4 at the model's
 default mass (``cruise_speed``), or 0.6 or 0.8 when the aircraft cannot trim that fast: a generic
@@ -36,6 +45,7 @@ import numpy as np
 from ocp.core.errors import OcpError, TrimError
 from ocp.core.units import FT, KT
 from ocp.jsbsim import reference
+from ocp.jsbsim.units import SLUG_FT3
 
 ALTITUDE_FT = 5000.0
 CRUISE_LIFT_COEFFICIENTS = (0.4, 0.6, 0.8)  # tried in turn until one trims (slower each time)
@@ -64,25 +74,29 @@ def _first_line(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text[0] if text else ''}"
 
 
-def jsbsim_cruise(root, name: str, speed_kt: float, altitude_ft: float) -> dict:
-    """JSBSim's own level trim (engines running): alpha, throttle, elevator, its accelerations and
-    the ratio of the weight its forces carry to m g0."""
+def jsbsim_cruise(root, name: str, speed_kt: float, altitude_ft: float, running: bool = False) -> dict:
+    """JSBSim's own level trim (engines running): alpha, throttle, elevator, its accelerations as
+    JSBSim's trim leaves them, and the ratio of the weight its forces carry to m g0; with
+    ``running``, also its accelerations in running frames (:func:`ocp.jsbsim.reference.running_frames`),
+    for the record."""
     fdm = reference.level_cruise(root, name, speed_kt, altitude_ft)
     try:
         with reference.quiet_jsbsim_output():
             fdm.do_trim(1)
     except Exception as exc:  # JSBSim's TrimFailureError and its other run-time errors
         return {"success": False, "reason": f"JSBSim's trim fails ({_first_line(exc)})"}
-    lin, ang = reference.body_accelerations(fdm)
-    return {
-        "success": True,
+    trimmed = {
         "alpha_deg": fdm["aero/alpha-deg"],
         "throttle": fdm["fcs/throttle-cmd-norm[0]"],
         "elevator": fdm["fcs/elevator-cmd-norm"] + fdm["fcs/pitch-trim-cmd-norm"],
         "gravity_scale": reference.weight_ratio(fdm),
-        "linear_ft_s2": lin,
-        "angular_rad_s2": ang,
     }
+    lin, ang = reference.body_accelerations(fdm)
+    out = {**trimmed, "success": True, "linear_ft_s2": lin, "angular_rad_s2": ang}
+    if running:
+        reference.running_frames(fdm)
+        out["running_linear_ft_s2"], out["running_angular_rad_s2"] = reference.body_accelerations(fdm)
+    return out
 
 
 def _ocp_cruise(model, speed: float, altitude: float, mass: float | None = None):
@@ -97,10 +111,37 @@ def _ocp_cruise(model, speed: float, altitude: float, mass: float | None = None)
     return trim(model, speed=speed, altitude=altitude, sideslip=0.0, fix=fix, parameters=parameters)
 
 
+def jsbsim_trims_alone(root, name: str) -> bool | None:
+    """Whether JSBSim's own level trim succeeds at one of the cruise speeds, these taken from
+    JSBSim's own weight and wing area (for an aircraft the translator does not take); None for an
+    aircraft without engines. JSBSim failing to run the aircraft counts as no."""
+    from ocp.physics.atmosphere import isa
+
+    try:
+        fdm = reference.executive(root, name)
+        if fdm.get_propulsion().get_num_engines() == 0:
+            return None
+        weight, area = fdm["inertia/weight-lbs"], fdm["metrics/Sw-sqft"]
+        rho = float(isa(ALTITUDE_FT * FT).density) / SLUG_FT3
+        for cl in CRUISE_LIFT_COEFFICIENTS:
+            speed_fps = math.sqrt(2.0 * weight / (rho * area * cl))
+            if jsbsim_cruise(root, name, speed_fps * FT / KT, ALTITUDE_FT)["success"]:
+                return True
+    except Exception:  # JSBSim itself cannot run it
+        return False
+    return False
+
+
 def check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
     """One row of the coverage table (see the module docstring); file names in its reason are
-    relative to ``root``."""
+    relative to ``root``. ``jsbsim_trims``: whether JSBSim's own trim succeeds at a cruise speed
+    (:func:`jsbsim_trims_alone` where the row did not get to compare), None without the package."""
     row = _check_aircraft(name, root, with_jsbsim)
+    if with_jsbsim:
+        ref = row.get("jsbsim")
+        row["jsbsim_trims"] = ref["success"] if ref is not None else jsbsim_trims_alone(root, name)
+    else:
+        row["jsbsim_trims"] = None
     prefix = str(Path(root).resolve()) + os.sep
     row["reason"] = row["reason"].replace(prefix, "").replace(str(root).rstrip(os.sep) + os.sep, "")
     return row
@@ -149,17 +190,20 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
     if not with_jsbsim:
         row["reason"] = "the jsbsim package is not installed: not compared"
         return row
-    # compared at the first of the cruise speeds (fastest first) that JSBSim's own trim reaches
+    # compared at the first of the cruise speeds (fastest first) that JSBSim's own trim reaches;
+    # JSBSim's turboprops deliver power in running frames only (reference.running_frames)
+    running = model.engines is not None and any(e.engine.kind == "turboprop" for e in model.engines.engines)
     try:
         for cl in CRUISE_LIFT_COEFFICIENTS:
             speed = cruise_speed(model, altitude, cl)
-            ref = jsbsim_cruise(root, name, speed / KT, ALTITUDE_FT)
+            ref = jsbsim_cruise(root, name, speed / KT, ALTITUDE_FT, running)
             if ref["success"]:
                 break
     except Exception as exc:  # JSBSim itself cannot run the aircraft (a property its files miss)
         row["reason"] = f"JSBSim itself fails to run it ({_first_line(exc)})"
         return row
-    row["jsbsim"] = {**ref, "speed_kt": speed / KT, "lift_coefficient": cl}
+    row["jsbsim"] = {**ref, "speed_kt": speed / KT, "lift_coefficient": cl,
+                     "frames": "running" if running else "initial condition"}  # fmt: skip
     if not ref["success"]:
         row["reason"] = f"{ref['reason']} at each cruise speed"
         return row
@@ -169,7 +213,7 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
         row["reason"] = f"the trim at JSBSim's effective gravity fails ({_first_line(exc)})"
         return row
     try:
-        lin, ang = reference.at_trim(root, name, model, scaled)
+        lin, ang = reference.at_trim(root, name, model, scaled, running)
     except Exception as exc:
         row["reason"] = f"JSBSim itself fails to run it ({_first_line(exc)})"
         return row
@@ -200,20 +244,23 @@ def _check_aircraft(name: str, root, with_jsbsim: bool) -> dict:
 def markdown(rows: list[dict]) -> str:
     """The table in Markdown, one line per aircraft."""
     mark = {True: "yes", False: "no", None: "n/a"}
-    lines = ["| aircraft | imports | evaluates | trims in cruise | matches JSBSim | cruise | reason |",
-             "|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = ["| aircraft | imports | evaluates | trims in cruise | matches JSBSim | JSBSim trims | cruise | reason |",
+             "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in rows:
         cruise = f"{r['speed_kt']:.0f} kt, {r['altitude_ft']:.0f} ft" if "speed_kt" in r else ""
         compared = r.get("jsbsim", {}).get("speed_kt")
         if compared is not None and r["jsbsim"]["success"] and abs(compared - r["speed_kt"]) > 0.5:
             cruise += f" (compared at {compared:.0f} kt)"
         reason = r["reason"].replace("|", "\\|")
-        lines.append(
-            f"| {r['aircraft']} | " + " | ".join(mark[r[c]] for c in COLUMNS) + f" | {cruise} | {reason} |"
-        )
+        marks = [mark[r[c]] for c in COLUMNS] + [mark[r.get("jsbsim_trims")]]
+        lines.append(f"| {r['aircraft']} | " + " | ".join(marks) + f" | {cruise} | {reason} |")
     counts = {c: sum(bool(r[c]) for r in rows) for c in COLUMNS}
     lines.append("")
-    lines.append(f"{len(rows)} aircraft: " + ", ".join(f"{counts[c]} {c}" for c in COLUMNS) + ".")
+    summary = f"{len(rows)} aircraft: " + ", ".join(f"{counts[c]} {c}" for c in COLUMNS)
+    trimmed = [r for r in rows if r.get("jsbsim_trims")]
+    if any(r.get("jsbsim_trims") is not None for r in rows):
+        summary += f"; JSBSim's own trim succeeds for {len(trimmed)}, of which {sum(bool(r['matches']) for r in trimmed)} match"
+    lines.append(summary + ".")
     return "\n".join(lines)
 
 

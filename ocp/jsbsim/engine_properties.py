@@ -29,9 +29,11 @@ def state_properties(engines, states: dict) -> dict:
         x = states.get(engines.state_name(e)) if states else None
         base = f"propulsion/engine[{e.index}]"
         out[f"{base}/reverser-angle-rad"] = 0.0
-        if e.engine.kind == "piston":
+        if e.engine.kind in ("piston", "turboprop"):
             out[f"{base}/propeller-rpm"] = x
             out[f"{base}/engine-rpm"] = None if x is None else x * e.thruster.gear_ratio
+            if e.engine.kind == "turboprop":
+                out[f"{base}/n1"] = states.get(engines.spool_name(e)) if states else None
         else:
             out[f"{base}/n2"] = x
     return out

@@ -36,7 +36,7 @@ from ocp.core.variables import Variable
 from ocp.jsbsim import accelerations, engine_properties, fcs_states
 from ocp.jsbsim.aero import LIFT_LAGGED
 from ocp.jsbsim.aircraft import COMMANDS, JSBSimData
-from ocp.jsbsim.envelope import data_envelope, table_nodes
+from ocp.jsbsim.envelope import Bound, data_envelope, table_nodes
 from ocp.jsbsim.mass import SLUGTOLB
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import ENGINE_CONTROLS, EngineInputs, total_pressure
@@ -171,6 +171,12 @@ class JSBSimAircraft(RigidBodyAircraft):
                 self.fcs_declared.setdefault(name, declared)
         m = self.data.metrics
         self.envelope_bounds = data_envelope(resolver.tables, table_nodes(*roots), m.incidence, m.wingspan)
+        for e in self.engines.engines if self.engines is not None else []:
+            if e.engine.kind == "turboprop" and e.engine.ielu_max_torque > 0:  # the IELU, not translated
+                name = "torque" + self.engines._suffix(e)
+                self.envelope_bounds[name] = Bound(name, upper=e.engine.ielu_max_torque * LBF * FT,
+                                                   upper_source=f"ielumaxtorque at {e.engine.ielu_where}: JSBSim's "
+                                                   "IELU lowers the throttle above it (not translated)")  # fmt: skip
         self.envelope = {name: (b.lower, b.upper) for name, b in self.envelope_bounds.items()}
 
     def _engine_controls(self) -> list[Variable]:
@@ -331,13 +337,9 @@ class JSBSimAircraft(RigidBodyAircraft):
     def extra_state_variables(self) -> list[Variable]:
         out = []
         for e in self.engines.engines if self.engines is not None else []:
-            lo, hi, nominal, default, unit, text = self.engines.state_bounds(e)
-            out.append(Variable(self.engines.state_name(e), unit, text, lower=lo, upper=hi, nominal=nominal,
-                                default=default))  # fmt: skip
-            if self.engines.governed(e):
-                lo, hi, nominal, default, unit, text = self.engines.governor_bounds(e)
-                out.append(Variable(self.engines.governor_name(e), unit, text, lower=lo, upper=hi,
-                                    nominal=nominal, default=default))  # fmt: skip
+            for name in self.engines.state_names(e):
+                lo, hi, nominal, default, unit, text = self.engines.bounds(e, name)
+                out.append(Variable(name, unit, text, lower=lo, upper=hi, nominal=nominal, default=default))
         out += [Variable(**accelerations.state_variable_fields(prop)) for prop in self.lagged]
         out += [Variable(name, "-", description, nominal=nominal, default=0.0)
                 for name, (description, nominal) in self.fcs_declared.items()]  # fmt: skip
@@ -372,16 +374,28 @@ class JSBSimAircraft(RigidBodyAircraft):
         if self.engines is None:
             return []
         weight_n = self.data.mass.weight * LBM * 9.80665
-        return [Variable("thrust" + self.engines._suffix(e), "N", f"thrust of engine {e.index} along its axis "
-                         f"(JSBSim propulsion/engine[{e.index}]/thrust-lbs)", nominal=0.1 * weight_n)
-                for e in self.engines.engines]  # fmt: skip
+        out = [Variable("thrust" + self.engines._suffix(e), "N", f"thrust of engine {e.index} along its axis "
+                        f"(JSBSim propulsion/engine[{e.index}]/thrust-lbs)", nominal=0.1 * weight_n)
+               for e in self.engines.engines]  # fmt: skip
+        for e in self.engines.engines:
+            if e.engine.kind == "turboprop":
+                limit = e.engine.ielu_max_torque
+                note = (f"; JSBSim's IELU, not translated, lowers the throttle above {limit * LBF * FT:.6g} N m"
+                        if limit > 0 else "")  # fmt: skip
+                out.append(Variable("torque" + self.engines._suffix(e), "N m", f"propeller shaft torque of engine "
+                                    f"{e.index}, power over propeller speed{note}", nominal=0.01 * weight_n))  # fmt: skip
+        return out
 
     def extra_outputs(self, fs: FlightState) -> dict:
         if self.engines is None:
             return {}
         records = self._evaluate(fs)[2]["engines"]
-        return {"thrust" + self.engines._suffix(e): r["thrust"] * LBF for e, r in zip(self.engines.engines, records,
-                                                                                       strict=True)}  # fmt: skip
+        out = {}
+        for e, r in zip(self.engines.engines, records, strict=True):
+            out["thrust" + self.engines._suffix(e)] = r["thrust"] * LBF
+            if e.engine.kind == "turboprop":
+                out["torque" + self.engines._suffix(e)] = r["torque"] * LBF * FT
+        return out
 
     def steady_model_states(self, state, controls) -> dict:
         """The engine states at equilibrium for the controls and the accelerations the flight

@@ -2,15 +2,16 @@
 their states (propeller RPM, turbine N2), the pilot's engine commands and the force and moment they
 put on the aircraft, in JSBSim units.
 
-Each ``<engine>`` names an engine file (piston or turbine) and a ``<thruster>`` (propeller or
-direct). The throttle of engine i is JSBSim's ``fcs/throttle-cmd-norm[i]``, its position
+Each ``<engine>`` names an engine file (piston, turboprop or turbine) and a ``<thruster>``
+(propeller or direct). The throttle of engine i is JSBSim's ``fcs/throttle-cmd-norm[i]``, its position
 ``fcs/throttle-pos-norm[i]`` the command unless a flight-control component writes it (the F-16's
 doubles it for the afterburner); the mixture likewise (``fcs/mixture-cmd-norm[i]``, which some
 aircraft compute in a system: then it is no control). The commands are ganged (one ``throttle``
 and one ``mixture`` for every engine) or, with ``engine_controls="separate"``, one per engine
 (``throttle_1``, ``throttle_2``, ... numbered from 1 for JSBSim's engine 0, 1, ...).
 
-A constant-speed propeller adds the propeller control ``propeller`` (JSBSim's
+A turboprop adds its gas generator's speed ``n1`` (%) to the propeller's ``rpm``
+(:mod:`ocp.jsbsim.turboprop`). A constant-speed propeller adds the propeller control ``propeller`` (JSBSim's
 ``fcs/advance-cmd-norm[i]``, 0..1: the governor's RPM command from ``minrpm`` to ``maxrpm``) and
 the governor state ``blade_angle`` (deg, JSBSim's ``propulsion/engine[i]/blade-angle`` between the
 stops; see :mod:`ocp.jsbsim.propeller`).
@@ -28,10 +29,13 @@ from ocp.jsbsim.piston import Piston
 from ocp.jsbsim.propeller import GOVERNOR_GAIN, STOP_RATE, DirectThruster, Propeller
 from ocp.jsbsim.properties import Resolver, normalize, pitot_total_pressure
 from ocp.jsbsim.turbine import Turbine
+from ocp.jsbsim.turboprop import TurboProp
 from ocp.jsbsim.units import triplet
 
 ENGINE_CONTROLS = ("ganged", "separate")
-_ENGINES = {"piston_engine": Piston, "turbine_engine": Turbine}
+_ENGINES = {"piston_engine": Piston, "turbine_engine": Turbine, "turboprop_engine": TurboProp}
+#: the engines that drive a propeller (a propeller-speed state)
+PROPELLER_ENGINES = ("piston", "turboprop")
 _THRUSTERS = {"propeller": Propeller, "direct": DirectThruster}
 
 
@@ -65,7 +69,7 @@ class Engine:
         doc = load_section(node, files, "engine")
         if doc.tag not in _ENGINES:
             raise doc.error(
-                f"the engine type <{doc.tag}> is not translated (piston_engine, turbine_engine); "
+                f"the engine type <{doc.tag}> is not translated (piston_engine, turboprop_engine, turbine_engine); "
                 "use propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
             )
         self.engine = _ENGINES[doc.tag](doc, index)
@@ -77,7 +81,7 @@ class Engine:
             raise thruster.error(f"the thruster type <{thruster.tag}> is not translated (propeller, direct)")
         location = triplet(local.require("location"), "IN")
         self.thruster = _THRUSTERS[thruster.tag](thruster, location, index, local)
-        if (self.engine.kind == "piston") != (self.thruster.kind == "propeller"):
+        if (self.engine.kind in PROPELLER_ENGINES) != (self.thruster.kind == "propeller"):
             raise thruster.error(
                 f"a {self.engine.kind} engine with a {thruster.tag} thruster is not translated"
             )
@@ -96,7 +100,11 @@ class Propulsion:
         return "" if len(self.engines) == 1 else f"_{engine.index + 1}"
 
     def state_name(self, engine: Engine) -> str:
-        return ("rpm" if engine.engine.kind == "piston" else "n2") + self._suffix(engine)
+        return ("rpm" if engine.engine.kind in PROPELLER_ENGINES else "n2") + self._suffix(engine)
+
+    def spool_name(self, engine: Engine) -> str | None:
+        """A turboprop's gas-generator speed state (``n1``), else None."""
+        return "n1" + self._suffix(engine) if engine.engine.kind == "turboprop" else None
 
     @staticmethod
     def governed(engine: Engine) -> bool:
@@ -108,8 +116,12 @@ class Propulsion:
         return "blade_angle" + self._suffix(engine) if self.governed(engine) else None
 
     def state_names(self, engine: Engine) -> list[str]:
-        """The engine's states: its speed, then the governor of a constant-speed propeller."""
-        return [self.state_name(engine)] + ([self.governor_name(engine)] if self.governed(engine) else [])
+        """The engine's states: its (propeller's) speed, a turboprop's N1, then the governor of a
+        constant-speed propeller."""
+        spool = [self.spool_name(engine)] if engine.engine.kind == "turboprop" else []
+        return [self.state_name(engine), *spool] + (
+            [self.governor_name(engine)] if self.governed(engine) else []
+        )
 
     def control_name(self, kind: str, engine: Engine) -> str:
         return kind if self.engine_controls == "ganged" else f"{kind}_{engine.index + 1}"
@@ -119,7 +131,7 @@ class Propulsion:
         engine's throttle (and mixture and propeller) position to its command before the systems
         run, so a position no component writes reads the command."""
         for e in self.engines:
-            if e.engine.kind == "turbine":
+            if e.engine.kind in ("turbine", "turboprop"):
                 e.engine.register(resolver)
             what = ["throttle"] + (["mixture"] if e.engine.kind == "piston" else [])
             what += ["advance"] if self.governed(e) else []
@@ -170,10 +182,16 @@ class Propulsion:
         for e in self.engines:
             x = states[self.state_name(e)]
             throttle = self.throttle_position(resolver, e)
-            if e.engine.kind == "piston":
-                mixture = self._position(resolver, "mixture", e, e.node)
+            if e.engine.kind in PROPELLER_ENGINES:
                 engine_rpm = x * e.thruster.gear_ratio
-                power = e.engine.power(engine_rpm, throttle, mixture, env)
+                if e.engine.kind == "piston":
+                    mixture = self._position(resolver, "mixture", e, e.node)
+                    power = e.engine.power(engine_rpm, throttle, mixture, env)
+                else:
+                    n1 = states[self.spool_name(e)]
+                    power = e.engine.evaluate(n1, engine_rpm, throttle, resolver)
+                    derivatives[self.spool_name(e)] = power.pop("n1_dot")
+                    power["n1"] = n1
                 pitch, governor = e.thruster.min_pitch, {}
                 if self.governed(e):
                     state = states[self.governor_name(e)]
@@ -185,7 +203,8 @@ class Propulsion:
                 derivatives[self.state_name(e)] = out["rpm_dot"]
                 if governor:
                     derivatives[self.governor_name(e)] = governor["governor_rate"]
-                record = {**power, **out, **governor, "engine_rpm": engine_rpm, "blade_angle": pitch}
+                record = {**power, **out, **governor, "engine_rpm": engine_rpm, "blade_angle": pitch,
+                          "torque": power["power"] / ca.fmax(2.0 * np.pi * x / 60.0, 0.01)}  # fmt: skip
             else:
                 turbine = e.engine.evaluate(x, throttle, resolver, env)
                 out = e.thruster.evaluate(turbine["thrust"], env)
@@ -209,19 +228,29 @@ class Propulsion:
             if e.engine.kind == "turbine":
                 out[name] = e.engine.target_n2(throttle)
                 continue
-            mixture = self._position(resolver, "mixture", e, e.node)
+            if e.engine.kind == "piston":
+                mixture = self._position(resolver, "mixture", e, e.node)
+
+                def engine_power(engine_rpm, e=e, throttle=throttle, mixture=mixture):
+                    return e.engine.power(engine_rpm, throttle, mixture, env)["power"]
+            else:
+                n1 = out[self.spool_name(e)] = e.engine.target_n1(throttle)
+
+                def engine_power(engine_rpm, e=e, throttle=throttle, n1=n1):
+                    return e.engine.evaluate(n1, engine_rpm, throttle, resolver)["power"]
+
             prop = e.thruster
             if not self.governed(e):
-                out[name] = self._rpm_root(e, throttle, mixture, env, prop.min_pitch)
+                out[name] = self._rpm_root(e, engine_power, env, prop.min_pitch)
                 continue
             command = prop.rpm_command(self.advance_position(resolver, e))
-            power = e.engine.power(command * prop.gear_ratio, throttle, mixture, env)["power"]
+            power = engine_power(command * prop.gear_ratio)
             angles = np.linspace(prop.min_pitch, prop.max_pitch, 9)
             dots = [prop.rpm_rate(command, power, env, float(a)) for a in angles]
             pitch = _crossing(angles, dots, ca.SX(0.5 * (prop.min_pitch + prop.max_pitch)))
             rpm = command
             for stop, beyond in ((prop.min_pitch, dots[0] <= 0), (prop.max_pitch, dots[-1] >= 0)):
-                at_stop = self._rpm_root(e, throttle, mixture, env, stop, points=20)
+                at_stop = self._rpm_root(e, engine_power, env, stop, points=20)
                 rpm = ca.if_else(beyond, at_stop, rpm)
                 pitch = ca.if_else(beyond, stop + GOVERNOR_GAIN * (at_stop - command) / STOP_RATE, pitch)
             out[name] = rpm
@@ -229,15 +258,22 @@ class Propulsion:
         return out
 
     @staticmethod
-    def _rpm_root(e: Engine, throttle, mixture, env: EngineInputs, pitch: float, points: int = 40):
-        """The highest stable root of the torque balance (RPM) at a blade angle (deg)."""
+    def _top_rpm(e: Engine) -> float:
+        """A propeller's top speed (RPM): the piston engine's rated speed through the gear, or the
+        governor's maximum (else the power table's last speed, through the gear) of a turboprop."""
         gear = e.thruster.gear_ratio
-        grid = np.linspace(0.5 * e.engine.idle_rpm / gear, 1.6 * e.engine.max_rpm / gear, points)
-        dots = []
-        for rpm in grid:
-            power = e.engine.power(rpm * gear, throttle, mixture, env)
-            dots.append(e.thruster.rpm_rate(float(rpm), power["power"], env, pitch))
-        return _crossing(grid, dots, ca.SX(0.8 * e.engine.max_rpm / gear))
+        if e.engine.kind == "piston":
+            return e.engine.max_rpm / gear
+        return e.thruster.max_rpm if e.thruster.max_rpm > 0 else e.engine.power_table.keys[-1] / gear
+
+    def _rpm_root(self, e: Engine, engine_power, env: EngineInputs, pitch: float, points: int = 40):
+        """The highest stable root of the torque balance (RPM) at a blade angle (deg);
+        ``engine_power(engine RPM)`` gives the engine's power (ft lbf/s)."""
+        gear, top = e.thruster.gear_ratio, self._top_rpm(e)
+        low = 0.5 * e.engine.idle_rpm / gear if e.engine.kind == "piston" else 0.05 * top
+        grid = np.linspace(low, 1.6 * top, points)
+        dots = [e.thruster.rpm_rate(float(rpm), engine_power(rpm * gear), env, pitch) for rpm in grid]
+        return _crossing(grid, dots, ca.SX(0.8 * top))
 
     def governor_bounds(self, engine: Engine) -> tuple:
         """(lower, upper, nominal, default, unit, description) of a governor state (deg)."""
@@ -249,10 +285,20 @@ class Propulsion:
                 f"propulsion/engine[{engine.index}]/blade-angle) between the stops {prop.min_pitch:g} and "
                 f"{prop.max_pitch:g} deg; beyond them the blade rests on the stop")  # fmt: skip
 
+    def bounds(self, engine: Engine, name: str) -> tuple:
+        """(lower, upper, nominal, default, unit, description) of the engine state ``name``."""
+        if name == self.governor_name(engine):
+            return self.governor_bounds(engine)
+        if name == self.spool_name(engine):
+            t = engine.engine
+            return (0.0, 1.2 * t.max_n1, t.max_n1, t.target_n1(0.7), "%",
+                    f"gas-generator speed N1 of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/n1)")  # fmt: skip
+        return self.state_bounds(engine)
+
     def state_bounds(self, engine: Engine) -> tuple:
-        """(lower, upper, nominal, default, unit, description) of an engine's state."""
-        if engine.engine.kind == "piston":
-            top_engine = engine.engine.max_rpm / engine.thruster.gear_ratio  # the propeller's RPM
+        """(lower, upper, nominal, default, unit, description) of an engine's speed state."""
+        if engine.engine.kind in PROPELLER_ENGINES:
+            top_engine = self._top_rpm(engine)  # the propeller's RPM
             return (0.0, 1.6 * top_engine, top_engine, 0.85 * top_engine, "RPM",
                     f"propeller speed of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/propeller-rpm)")  # fmt: skip
         t = engine.engine

@@ -74,9 +74,24 @@ def body_accelerations(fdm) -> tuple[float, float]:
     return lin, ang
 
 
-def at_trim(root, name: str, model, point) -> tuple[float, float]:
+def running_frames(fdm, frames: int = 3) -> None:
+    """Run the engines at their steady state, then ``frames`` time steps with JSBSim's integrators
+    off (``simulation/integrator/*`` 0, none), so that the aircraft's state stays as it is while
+    every model runs with a time step. JSBSim's turboprop (FGTurboProp) delivers no power in the
+    zero-time-step frames of an initial condition or a trim, only in running frames: where an
+    aircraft has one, its accelerations are read this way."""
+    for key in ("rate/rotational", "rate/translational", "position/rotational", "position/translational"):
+        fdm[f"simulation/integrator/{key}"] = 0
+    with quiet_jsbsim_output():
+        fdm.get_propulsion().get_steady_state()
+        for _ in range(frames):
+            fdm.run()
+
+
+def at_trim(root, name: str, model, point, running: bool = False) -> tuple[float, float]:
     """The largest body accelerations JSBSim computes with ``point`` (an ocp trim of ``model``) as
-    its initial condition, the engines at JSBSim's steady state for the trim's throttle."""
+    its initial condition, the engines at JSBSim's steady state for the trim's throttle; with
+    ``running``, in running frames (:func:`running_frames`)."""
     from ocp.jsbsim.aircraft import COMMANDS
 
     fdm = executive(root, name)
@@ -102,7 +117,10 @@ def at_trim(root, name: str, model, point) -> tuple[float, float]:
                     fdm[f"fcs/{prop}[{e.index}]"] = u[control]
         fdm.run_ic()
         fdm.run_ic()  # positions and computed mixtures follow their commands one frame later
-        fdm.get_propulsion().get_steady_state()
-        fdm.run_ic()
-        fdm.run_ic()
+        if not running:
+            fdm.get_propulsion().get_steady_state()
+            fdm.run_ic()
+            fdm.run_ic()
+    if running:
+        running_frames(fdm)
     return body_accelerations(fdm)
