@@ -68,7 +68,8 @@ class JSBSimAircraft(RigidBodyAircraft):
     name_option = "aircraft"
     description = (
         "JSBSim aircraft file translated to CasADi (aerodynamics, flight controls at steady state, "
-        "mass, piston/propeller and turbine engines; no ground reactions, flat non-rotating Earth)"
+        "mass, piston (also supercharged), turboprop and turbine engines with their propellers; no ground "
+        "reactions, flat non-rotating Earth)"
     )
     source = "JSBSim aircraft XML (JSBSim-Team/jsbsim data), read by ocp.jsbsim"
 
