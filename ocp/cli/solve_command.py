@@ -60,6 +60,7 @@ def run(args) -> int:
         write_solution_csv,
         write_solution_plots,
     )
+    from ocp.scenario.values import shared_models
 
     for flag, top, name in (("intervals", MAX_INTERVALS_PER_PHASE, "MAX_INTERVALS_PER_PHASE"),
                             ("degree", MAX_DEGREE, "the highest collocation degree")):  # fmt: skip
@@ -93,25 +94,28 @@ def run(args) -> int:
     ]
     if not tasks:
         raise ScenarioError(f"{shorten(args.file)}: no task with kind = 'solve'")
-    for name, task in tasks:  # every task checked before the first is solved
-        check_solve_task(task, name)
-    results, status = [], 0
-    for name, task in tasks:
-        progress = None if args.quiet else SolveProgress(prefix=f"{name}: " if len(tasks) > 1 else "")
-        _, solution, _ = solve_task(task, progress)
-        status = max(status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver"))
-        results.append(solution.to_dict(series=False))
-        if csv_path:
-            target = (
-                csv_path
-                if len(tasks) == 1
-                else csv_path.with_name(f"{csv_path.stem}_{name}{csv_path.suffix}")
+    with shared_models():  # each model built once, for the checks and the solves
+        for name, task in tasks:  # every task checked before the first is solved
+            check_solve_task(task, name)
+        results, status = [], 0
+        for name, task in tasks:
+            progress = None if args.quiet else SolveProgress(prefix=f"{name}: " if len(tasks) > 1 else "")
+            _, solution, _ = solve_task(task, progress)
+            status = max(
+                status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver")
             )
-            write_solution_csv(solution, target)
-        if plot_dir:
-            write_solution_plots(solution, plot_dir, name)
-        if not args.json:
-            print(solution.report())
+            results.append(solution.to_dict(series=False))
+            if csv_path:
+                target = (
+                    csv_path
+                    if len(tasks) == 1
+                    else csv_path.with_name(f"{csv_path.stem}_{name}{csv_path.suffix}")
+                )
+                write_solution_csv(solution, target)
+            if plot_dir:
+                write_solution_plots(solution, plot_dir, name)
+            if not args.json:
+                print(solution.report())
     if args.json:
         print_json(results[0] if len(results) == 1 else results)
     return status
