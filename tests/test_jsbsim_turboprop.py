@@ -52,7 +52,8 @@ def _jsbsim_running(model, rng, full_power: bool = False):
             fdm[f"fcs/advance-cmd-norm[{e.index}]"] = controls["propeller"]
         fdm.run_ic()
         fdm.run_ic()
-    reference.running_frames(fdm)
+    # at full power the IELU keeps acting (the torque stays at its limit): no waiting for it to stop
+    reference.running_frames(fdm, settle_s=0.0 if full_power else 60.0)
     return fdm, controls
 
 
@@ -180,3 +181,22 @@ def test_twin_otter_trim_matches_jsbsim():
     assert row["jsbsim"]["frames"] == "running"
     # JSBSim's own trim, in running frames, rolls under the two reaction torques it left out
     assert row["jsbsim"]["running_angular_rad_s2"] > 100 * row["ocp_in_jsbsim"]["angular_rad_s2"]
+
+
+@needs_jsbsim
+def test_running_frames_wait_until_the_ielu_lets_go():
+    """The Pogo's YT40 at 250 ft/s, 5000 ft, throttle 0.7: JSBSim's half-second steady-state search
+    leaves its IELU lowering the throttle (N1 near 79 % instead of 79.7 %); the running frames go on
+    until the IELU has let go and N1 sits at the target the translation holds."""
+    fdm = reference.executive(jsbsim.get_default_root_dir(), "pogo-jsbsim")
+    fdm["ic/u-fps"], fdm["ic/h-sl-ft"] = 250.0, 5000.0
+    with reference.quiet_jsbsim_output():
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        fdm["fcs/throttle-cmd-norm[0]"] = 0.7
+        fdm.run_ic()
+        fdm.run_ic()
+    reference.running_frames(fdm)
+    engine = ocp.load_model("jsbsim:pogo-jsbsim").engines.engines[0].engine
+    assert fdm["propulsion/engine[0]/ielu_intervent"] == 0
+    assert fdm["propulsion/engine[0]/n1"] == pytest.approx(engine.target_n1(0.7), abs=1e-6)

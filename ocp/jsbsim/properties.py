@@ -160,8 +160,9 @@ class Resolver:
             writers = self.conflicts.get(name, [self.definitions.get(name)])
             listed = "; ".join(f"{d.what} at {d.node.where()}" for d in writers if d is not None)
             raise node.error(
-                f"property '{name}' is written by a component ({listed}) and is also the flight state "
-                "or a control; which value a reader sees is not defined"
+                f"property '{name}' is written by a component ({listed}) and is also an input of the "
+                "translated model (the flight state, or a pilot's command that the model's controls set): "
+                "it cannot be both; such an aircraft is not translated"
             )
         if name in self.base:
             return self.base[name]

@@ -74,18 +74,37 @@ def body_accelerations(fdm) -> tuple[float, float]:
     return lin, ang
 
 
-def running_frames(fdm, frames: int = 3) -> None:
+def running_frames(fdm, frames: int = 3, settle_s: float = 60.0) -> None:
     """Run the engines at their steady state, then ``frames`` time steps with JSBSim's integrators
     off (``simulation/integrator/*`` 0, none), so that the aircraft's state stays as it is while
     every model runs with a time step. JSBSim's turboprop (FGTurboProp) delivers no power in the
     zero-time-step frames of an initial condition or a trim, only in running frames: where an
-    aircraft has one, its accelerations are read this way."""
+    aircraft has one, its accelerations are read this way. JSBSim's steady-state search (half-second
+    steps) can leave a turboprop's IELU torque limiter lowering the throttle, which it undoes at
+    0.05 per second: the frames go on (up to ``settle_s`` of them) until no IELU acts and every N1
+    has stopped moving (:class:`RuntimeError` if they do not; ``settle_s`` 0 skips the wait)."""
     for key in ("rate/rotational", "rate/translational", "position/rotational", "position/translational"):
         fdm[f"simulation/integrator/{key}"] = 0
+    turboprops = [i for i in range(fdm.get_propulsion().get_num_engines())
+                  if fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/ielu_intervent")]  # fmt: skip
+
+    def engines() -> list[float]:
+        return [fdm[f"propulsion/engine[{i}]/{p}"] for i in turboprops for p in ("n1", "ielu_intervent")]
+
     with quiet_jsbsim_output():
         fdm.get_propulsion().get_steady_state()
         for _ in range(frames):
             fdm.run()
+        if not turboprops or settle_s <= 0:
+            return
+        for _ in range(round(settle_s / fdm.get_delta_t())):
+            before = engines()
+            fdm.run()
+            after = engines()
+            settled = all(abs(a - b) <= 1e-9 for a, b in zip(after[::2], before[::2], strict=True))
+            if settled and not any(after[1::2]):
+                return
+    raise RuntimeError(f"JSBSim's turboprops did not settle in {settle_s:g} s of running frames")
 
 
 def at_trim(root, name: str, model, point, running: bool = False) -> tuple[float, float]:

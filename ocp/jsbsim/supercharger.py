@@ -47,7 +47,7 @@ class Supercharger:
             if el is None:
                 return default
             given = el.attrib.get("unit", "").strip().upper()
-            if not given:
+            if not given or unit == "-":  # FGPiston reads these as plain numbers, whatever the unit says
                 return el.number()
             if given not in _UNITS[unit]:
                 accepted = ", ".join(_UNITS[unit]) or "none"

@@ -32,9 +32,9 @@ from ocp.jsbsim.properties import Resolver, normalize
 SEEK_WIDTH = 1.0
 HPTOFTLBSSEC = 550.0
 
-#: element -> accepted units with their factor to the unit used here
-_UNITS = {"maxpower": {"HP": 1.0, "WATTS": 0.001341022}, "ielumaxtorque": {"FT*LB": 1.0, "FT*LBS": 1.0,
-                                                                          "LBS*FT": 1.0, "N*M": 0.737562149}}  # fmt: skip
+#: element -> the units accepted: FGTurboProp reads these numbers as they are (hp, ft lbf), without
+#: converting a unit attribute, so only these spellings of its own units are taken
+_UNITS = {"maxpower": ("HP",), "ielumaxtorque": ("FT*LB", "FT*LBS", "LBS*FT", "FT*LBF")}
 
 
 class TurboProp:
@@ -53,14 +53,17 @@ class TurboProp:
             if el is None:
                 return default
             unit = el.attrib.get("unit", "").strip().upper()
-            accepted = _UNITS.get(tag, {})
+            accepted = _UNITS.get(tag)
             if unit and accepted and unit not in accepted:
-                raise el.error(f"unit '{unit}' is not supported here (accepted: {', '.join(accepted)})")
-            return el.number() * (accepted.get(unit, 1.0) if unit else 1.0)
+                raise el.error(f"unit '{unit}' is not supported here: FGTurboProp reads the number as "
+                               f"{accepted[0]} whatever the unit says (accepted: {', '.join(accepted)})")  # fmt: skip
+            return el.number()
 
+        if node.find("maxpower") is None:  # FGTurboProp leaves it undefined
+            raise node.error("a turboprop engine needs <maxpower> (hp)")
         self.idle_n1 = num("idlen1", 30.0)
         self.max_n1 = num("maxn1", 100.0)
-        self.max_power = num("maxpower", 100.0)  # hp
+        self.max_power = num("maxpower", None)  # hp
         self.delay = num("n1idle_max_delay", 1.0)  # s
         self.ielu_max_torque = num("ielumaxtorque", -1.0)  # ft lbf, <= 0: no limiter
         self.ielu_where = node.find("ielumaxtorque").where() if node.find("ielumaxtorque") is not None else ""
