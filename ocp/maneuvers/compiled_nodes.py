@@ -12,7 +12,9 @@ it finishes even when this process ends), so that the next solve of the same mod
 process or another, is the faster one. ``OCP_COMPILED_NODES=1`` compiles first and waits; ``0``
 turns compilation off.
 
-A library's file name is a hash of its C source, of CasADi's version and of the compiler command,
+A library's file name is a hash of the serialized function (which, for one CasADi version,
+determines its C source: the source is generated only to build), of CasADi's version and of the
+compiler command,
 so a changed model or option compiles anew and nothing stale is loaded; a library is written under
 a temporary name and renamed, so a reader never sees a half-written one. Without a compiler, or
 when the cache folder is not writable or a build fails, the virtual machine serves.
@@ -49,11 +51,16 @@ _STARTED: set[str] = set()
 
 @dataclass(frozen=True)
 class Build:
-    """What compiling one function takes: its C source, the library to write, the compiler."""
+    """What compiling one function takes: the function (its C source generated when it is built),
+    the library to write, the compiler."""
 
-    source: str
+    function: ca.Function
     library: Path
     compiler: tuple[str, ...]
+
+    @property
+    def source(self) -> str:
+        return _source(self.function)
 
 
 def mode() -> str:
@@ -79,13 +86,15 @@ def plan(fn: ca.Function) -> Build | None:
         compiler = tuple(find_compiler())
         folder = cache_dir()
         folder.mkdir(parents=True, exist_ok=True)
-        source = _source(fn)
+        # the serialized function determines its C source (for one CasADi version) and is
+        # cheaper to make than the source itself, which only a build needs
+        serialized = fn.serialize()
     except (CodegenError, OSError, RuntimeError):
         return None
-    key = "\0".join([source, ca.__version__, repr(compiler), *FLAGS, os.environ.get("CFLAGS", "")])
+    key = "\0".join([serialized, ca.__version__, repr(compiler), *FLAGS, os.environ.get("CFLAGS", "")])
     digest = hashlib.sha256(key.encode()).hexdigest()[:24]
     _remove_stale(folder)
-    return Build(source, folder / f"nodes-{fn.name()}-{digest}.so", compiler)
+    return Build(fn, folder / f"nodes-{fn.name()}-{digest}.so", compiler)
 
 
 def _writable(folder: Path) -> bool:
