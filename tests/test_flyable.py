@@ -113,6 +113,21 @@ def test_a_quick_smooth_swing_is_not_chattering():
     assert zigzag["chattering"], zigzag
 
 
+def test_a_ripple_too_small_to_matter_is_not_chattering():
+    """A node-to-node zig-zag of 1e-5 (as an interior-point solver leaves on a lever held at its
+    stop) has a ratio well above the threshold but moves the control by far less than a hundredth
+    of its nominal magnitude over the whole maneuver: not chattering."""
+    solution = _rest_to_rest(intervals=40).solve()
+    ph = solution.phases[0]
+    saved = ph.U.copy()
+    try:
+        ph.U = np.full_like(saved, 0.5) + 1e-5 * (-1.0) ** np.arange(saved.shape[1])
+        ripple = solution.chattering()["u"]
+    finally:
+        ph.U = saved
+    assert ripple["ratio"] > CHATTER_RATIO and not ripple["chattering"], ripple
+
+
 def test_regularization_is_small_reported_and_can_be_turned_off(limited):
     plain = _rest_to_rest(weight=0.0).solve()
     assert plain.regularization == 0.0 and plain.regularization_weight == 0.0

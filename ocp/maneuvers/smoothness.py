@@ -8,8 +8,9 @@ this after the solve on a dense grid (the interpolating polynomials themselves, 
 centred moving average over two control-node spacings, the period of a node-to-node zig-zag,
 which it removes): a control that zig-zags from node to node loses most of its variation to that
 average and has a ratio of several; a smooth control, even one that swings quickly over a few
-intervals as in a roll reversal, keeps it and has a ratio near 1. The largest node-to-node jump is given beside it, in the control's
-unit.
+intervals as in a roll reversal, keeps it and has a ratio near 1. A control whose total variation
+is below :data:`CHATTER_FLOOR` of its nominal magnitude is never called chattering: it hardly
+moves. The largest node-to-node jump is given beside it, in the control's unit.
 """
 
 from __future__ import annotations
@@ -21,6 +22,10 @@ import numpy as np
 DENSE_POINTS = 40  # samples per interval for the checks
 RATE_TOLERANCE = 1e-6  # a rate within (1 + this) x its limit holds
 CHATTER_RATIO = 2.0  # total variation above this multiple of the smoothed one: chattering
+#: a control whose whole total variation is below this fraction of its nominal magnitude moves too
+#: little to chatter, whatever its ratio (an interior-point solver's 1e-5 ripple on a lever held at
+#: its stop)
+CHATTER_FLOOR = 1e-2
 
 
 def control_rates(phase, points_per_interval: int = DENSE_POINTS) -> tuple[np.ndarray, np.ndarray]:
@@ -94,8 +99,9 @@ def _node_window(transcription, points_per_interval: int) -> int:
 
 def chattering(solution, points_per_interval: int = 10) -> dict[str, dict]:
     """Per control over the whole maneuver: ``total_variation``, that of the smoothed control,
-    their ``ratio`` (1 for a smooth control), ``chattering`` (ratio above :data:`CHATTER_RATIO`)
-    and ``largest_jump`` (between neighbouring control nodes, SI)."""
+    their ``ratio`` (1 for a smooth control), ``chattering`` (ratio above :data:`CHATTER_RATIO`
+    and a total variation above :data:`CHATTER_FLOOR` of the control's nominal magnitude) and
+    ``largest_jump`` (between neighbouring control nodes, SI)."""
     out = {}
     samples = [p.sample(points_per_interval) for p in solution.phases]
     model = solution.model
@@ -115,7 +121,7 @@ def chattering(solution, points_per_interval: int = 10) -> dict[str, dict]:
             "total_variation": tv,
             "smoothed_total_variation": tv_smooth,
             "ratio": ratio,
-            "chattering": ratio > CHATTER_RATIO,
+            "chattering": ratio > CHATTER_RATIO and tv > CHATTER_FLOOR * scale,
             "largest_jump": jump,
         }
     return out
