@@ -45,7 +45,7 @@ import numpy as np
 from ocp.core.errors import OcpError, TrimError
 from ocp.core.units import FT, KT
 from ocp.jsbsim import reference
-from ocp.jsbsim.units import SLUG_FT3
+from ocp.jsbsim.units import LBF
 
 ALTITUDE_FT = 5000.0
 CRUISE_LIFT_COEFFICIENTS = (0.4, 0.6, 0.8)  # tried in turn until one trims (slower each time)
@@ -60,13 +60,17 @@ def aircraft_names(root: str | os.PathLike) -> list[str]:
     return sorted(p.name for p in folder.iterdir() if (p / f"{p.name}.xml").is_file())
 
 
+def level_speed(weight_n: float, area_m2: float, density: float, lift_coefficient: float) -> float:
+    """The true airspeed (m/s) at which lift ``0.5 rho V^2 S C_L`` carries the weight (N)."""
+    return math.sqrt(2.0 * weight_n / (density * area_m2 * lift_coefficient))
+
+
 def cruise_speed(model, altitude_m: float, lift_coefficient: float = 0.4) -> float:
     """The true airspeed (m/s) at which the default mass flies at ``lift_coefficient`` at
     ``altitude_m``."""
     rho = float(model.atmosphere(altitude_m).density)
-    mass = model.parameters["mass"].default
-    S = model.reference_geometry().S
-    return math.sqrt(2.0 * mass * 9.80665 / (rho * S * lift_coefficient))
+    weight = model.parameters["mass"].default * 9.80665
+    return level_speed(weight, model.reference_geometry().S, rho, lift_coefficient)
 
 
 def _first_line(exc: BaseException) -> str:
@@ -121,11 +125,10 @@ def jsbsim_trims_alone(root, name: str) -> bool | None:
         fdm = reference.executive(root, name)
         if fdm.get_propulsion().get_num_engines() == 0:
             return None
-        weight, area = fdm["inertia/weight-lbs"], fdm["metrics/Sw-sqft"]
-        rho = float(isa(ALTITUDE_FT * FT).density) / SLUG_FT3
+        weight, area = fdm["inertia/weight-lbs"] * LBF, fdm["metrics/Sw-sqft"] * FT**2
+        rho = float(isa(ALTITUDE_FT * FT).density)
         for cl in CRUISE_LIFT_COEFFICIENTS:
-            speed_fps = math.sqrt(2.0 * weight / (rho * area * cl))
-            if jsbsim_cruise(root, name, speed_fps * FT / KT, ALTITUDE_FT)["success"]:
+            if jsbsim_cruise(root, name, level_speed(weight, area, rho, cl) / KT, ALTITUDE_FT)["success"]:
                 return True
     except Exception:  # JSBSim itself cannot run it
         return False

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import casadi as ca
 
+from ocp.jsbsim.propulsion import PROPELLER_ENGINES
+
 #: engine outputs that aerodynamics may read: property under propulsion/engine[i]/ -> record key
 ENGINE_OUTPUTS = {"thrust-lbs": "thrust", "thrust-coefficient": "thrust_coefficient",
                   "prop-induced-velocity_fps": "induced_velocity", "advance-ratio": "advance_ratio"}  # fmt: skip
@@ -29,7 +31,7 @@ def state_properties(engines, states: dict) -> dict:
         x = states.get(engines.state_name(e)) if states else None
         base = f"propulsion/engine[{e.index}]"
         out[f"{base}/reverser-angle-rad"] = 0.0
-        if e.engine.kind in ("piston", "turboprop"):
+        if e.engine.kind in PROPELLER_ENGINES:
             out[f"{base}/propeller-rpm"] = x
             out[f"{base}/engine-rpm"] = None if x is None else x * e.thruster.gear_ratio
             if e.engine.kind == "turboprop":

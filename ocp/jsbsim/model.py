@@ -143,23 +143,16 @@ class JSBSimAircraft(RigidBodyAircraft):
         #: the accelerations the flight controls read (each a lag state, ocp.jsbsim.accelerations)
         self.lagged = [prop for prop in lag if ca.depends_on(both, lag[prop])]
         self._lag_symbols = {prop: lag[prop] for prop in self.lagged} | engine_states | outputs
-        self._find_envelope(air, symbols)
+        self._find_envelope(air, commands)
         return used
 
-    def _find_envelope(self, air: AirData, symbols: dict):
+    def _find_envelope(self, air: AirData, commands: dict):
         """The data envelope (:mod:`ocp.jsbsim.envelope`) from the tables that the forces and the
-        engines translate, built once with symbolic inputs."""
-        commands = {COMMANDS[k][0]: symbols[k] for k in COMMANDS}
+        engines translate, built once with symbolic inputs (``commands``: the pilot's and the
+        engines' command properties as symbols)."""
         roots = [self.data.aero_node]
-        if self.engines is not None:
-            names = {
-                self.engines.control_name(k, e)
-                for e in self.engines.engines
-                for k in ("throttle", "mixture", "propeller")
-            }
-            for e in self.engines.engines:
-                roots.extend(getattr(e.engine, "functions", {}).values())
-            commands.update(self.engines.commands({n: ca.SX.sym(n) for n in names}, self.computed_mixture))
+        for e in self.engines.engines if self.engines is not None else []:
+            roots.extend(getattr(e.engine, "functions", {}).values())
         _, _, resolver = self.data.forces(air, commands, self.data.mass.cg, self._lag_symbols)
         if self.engines is not None:
             v = ca.SX.sym("v", 3)
@@ -174,7 +167,7 @@ class JSBSimAircraft(RigidBodyAircraft):
         self.envelope_bounds = data_envelope(resolver.tables, table_nodes(*roots), m.incidence, m.wingspan)
         for e in self.engines.engines if self.engines is not None else []:
             if e.engine.kind == "turboprop" and e.engine.ielu_max_torque > 0:  # the IELU, not translated
-                name = "torque" + self.engines._suffix(e)
+                name = self.engines.torque_name(e)
                 self.envelope_bounds[name] = Bound(name, upper=e.engine.ielu_max_torque * LBF * FT,
                                                    upper_source=f"ielumaxtorque at {e.engine.ielu_where}: JSBSim's "
                                                    "IELU lowers the throttle above it (not translated)")  # fmt: skip
@@ -379,11 +372,11 @@ class JSBSimAircraft(RigidBodyAircraft):
                         f"(JSBSim propulsion/engine[{e.index}]/thrust-lbs)", nominal=0.1 * weight_n)
                for e in self.engines.engines]  # fmt: skip
         for e in self.engines.engines:
-            if e.engine.kind == "turboprop":
+            if self.engines.torque_name(e) is not None:
                 limit = e.engine.ielu_max_torque
                 note = (f"; JSBSim's IELU, not translated, lowers the throttle above {limit * LBF * FT:.6g} N m"
                         if limit > 0 else "")  # fmt: skip
-                out.append(Variable("torque" + self.engines._suffix(e), "N m", f"propeller shaft torque of engine "
+                out.append(Variable(self.engines.torque_name(e), "N m", f"propeller shaft torque of engine "
                                     f"{e.index}, power over propeller speed{note}", nominal=0.01 * weight_n))  # fmt: skip
         return out
 
@@ -394,8 +387,8 @@ class JSBSimAircraft(RigidBodyAircraft):
         out = {}
         for e, r in zip(self.engines.engines, records, strict=True):
             out["thrust" + self.engines._suffix(e)] = r["thrust"] * LBF
-            if e.engine.kind == "turboprop":
-                out["torque" + self.engines._suffix(e)] = r["torque"] * LBF * FT
+            if self.engines.torque_name(e) is not None:
+                out[self.engines.torque_name(e)] = r["torque"] * LBF * FT
         return out
 
     def steady_model_states(self, state, controls) -> dict:

@@ -18,12 +18,11 @@ from __future__ import annotations
 import casadi as ca
 
 from ocp.jsbsim.files import Node
-from ocp.jsbsim.supercharger import Supercharger
+from ocp.jsbsim.supercharger import PSFTOPA, STANDARD_PRESSURE, Supercharger
 from ocp.jsbsim.tables import interpolate
+from ocp.jsbsim.units import optional_number
 
 INHGTOPA = 3386.38
-PSFTOPA = 47.88
-STANDARD_PRESSURE = 101320.73  # Pa, FGPiston's
 R_AIR = 287.3  # J/(kg K), FGPiston's
 IN3TOM3 = 0.0254**3
 HPTOFTLBSSEC = 550.0
@@ -61,15 +60,7 @@ class Piston:
             raise table.error("piston-engine COMBUSTION/MIXTURE tables are not translated yet")
 
         def num(tag, default):
-            el = node.find(tag)
-            if el is None:
-                return default
-            unit = el.attrib.get("unit", "").strip().upper()
-            accepted = _UNITS.get(tag, {})
-            if unit and unit not in accepted:
-                known = ", ".join(accepted) or "none"
-                raise el.error(f"unit '{unit}' is not supported here (accepted: {known})")
-            return el.number() * (accepted.get(unit, 1.0) if unit else 1.0)
+            return optional_number(node, tag, default, _UNITS.get(tag, {}))
 
         self.cycles = num("cycles", 4.0)
         self.idle_rpm = num("idlerpm", 600.0)
@@ -108,6 +99,9 @@ class Piston:
         self.z_throttle = (self.peak_piston_speed / (self.idle_rpm * self.stroke / 360.0)) * (
             STANDARD_PRESSURE / min_map - 1
         ) - z_airbox
+
+    def register(self, resolver) -> None:
+        """FGPiston defines no functions of its own."""
 
     def power(self, rpm, throttle, mixture, env) -> dict:
         """Brake power (ft lbf/s) at engine speed ``rpm`` (RPM), with manifold pressure (inHg) and

@@ -281,13 +281,13 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
     mach = s.vt / s.sound_speed
     vc = calibrated_airspeed(s.pressure, mach)
     h_dot = u * sth - v * sphi * cth - w * cphi * cth
+    ground_speed = ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0))  # no wind: the airspeed's horizontal part
     viscosity = SUTHERLAND_BETA * s.temperature**1.5 / (SUTHERLAND_CONSTANT + s.temperature)
     out = {
         "velocities/vt-fps": s.vt,
         "velocities/vc-fps": vc,
         "velocities/vc-kts": vc / KTSTOFPS,
-        # no wind: the ground speed is the horizontal part of the airspeed
-        "velocities/vg-fps": ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0)),
+        "velocities/vg-fps": ground_speed,
         "aero/Re": s.vt * c / (viscosity / s.rho),
         "velocities/vtrue-kts": s.vt / KTSTOFPS,
         "velocities/mach": mach,
@@ -303,8 +303,8 @@ def state_properties(s: AirData, metrics: dict, rp_body_ft) -> dict:
         "velocities/v-east-fps": u * cth * spsi + v * (sphi * sth * spsi + cphi * cpsi) + w * (cphi * sth * spsi - sphi * cpsi),
         "velocities/v-down-fps": -h_dot,
         # FGAuxiliary's flight-path angle, atan2(climb rate, ground speed), with no wind
-        "flight-path/gamma-rad": ca.atan2(h_dot, ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0))),
-        "flight-path/gamma-deg": ca.atan2(h_dot, ca.sqrt(ca.fmax(s.vt**2 - h_dot**2, 0.0))) * RADTODEG,
+        "flight-path/gamma-rad": ca.atan2(h_dot, ground_speed),
+        "flight-path/gamma-deg": ca.atan2(h_dot, ground_speed) * RADTODEG,
         "aero/alpha-rad": s.alpha, "aero/beta-rad": s.beta,
         "aero/alpha-deg": s.alpha * RADTODEG, "aero/beta-deg": s.beta * RADTODEG,
         "aero/mag-beta-rad": ca.fabs(s.beta), "aero/mag-beta-deg": ca.fabs(s.beta) * RADTODEG,

@@ -106,6 +106,10 @@ class Propulsion:
         """A turboprop's gas-generator speed state (``n1``), else None."""
         return "n1" + self._suffix(engine) if engine.engine.kind == "turboprop" else None
 
+    def torque_name(self, engine: Engine) -> str | None:
+        """A turboprop's propeller-torque output (``torque``), else None."""
+        return "torque" + self._suffix(engine) if engine.engine.kind == "turboprop" else None
+
     @staticmethod
     def governed(engine: Engine) -> bool:
         """Whether the engine drives a constant-speed propeller (a governor state and control)."""
@@ -131,8 +135,7 @@ class Propulsion:
         engine's throttle (and mixture and propeller) position to its command before the systems
         run, so a position no component writes reads the command."""
         for e in self.engines:
-            if e.engine.kind in ("turbine", "turboprop"):
-                e.engine.register(resolver)
+            e.engine.register(resolver)
             what = ["throttle"] + (["mixture"] if e.engine.kind == "piston" else [])
             what += ["advance"] if self.governed(e) else []
             for kind in what:
@@ -189,9 +192,8 @@ class Propulsion:
                     power = e.engine.power(engine_rpm, throttle, mixture, env)
                 else:
                     n1 = states[self.spool_name(e)]
-                    power = e.engine.evaluate(n1, engine_rpm, throttle, resolver)
-                    derivatives[self.spool_name(e)] = power.pop("n1_dot")
-                    power["n1"] = n1
+                    power = {**e.engine.power(n1, engine_rpm, resolver), "n1": n1}
+                    derivatives[self.spool_name(e)] = e.engine.n1_rate(n1, throttle)
                 pitch, governor = e.thruster.min_pitch, {}
                 if self.governed(e):
                     state = states[self.governor_name(e)]
@@ -236,8 +238,8 @@ class Propulsion:
             else:
                 n1 = out[self.spool_name(e)] = e.engine.target_n1(throttle)
 
-                def engine_power(engine_rpm, e=e, throttle=throttle, n1=n1):
-                    return e.engine.evaluate(n1, engine_rpm, throttle, resolver)["power"]
+                def engine_power(engine_rpm, e=e, n1=n1):
+                    return e.engine.power(n1, engine_rpm, resolver)["power"]
 
             prop = e.thruster
             if not self.governed(e):

@@ -20,14 +20,16 @@ from __future__ import annotations
 import casadi as ca
 
 from ocp.jsbsim.files import Node
+from ocp.jsbsim.units import optional_number
 
-STANDARD_PRESSURE = 101320.73  # Pa, FGPiston's
-PSFTOPA = 47.88
+STANDARD_PRESSURE = 101320.73  # Pa, FGPiston's (its piston engine's too: ocp.jsbsim.piston)
+PSFTOPA = 47.88  # FGPiston's
 PSI_TO_PA = 6895.0  # FGPiston's
 SWITCH_HYSTERESIS = 1000.0  # Pa
 MAX_SPEEDS = 3  # FG_MAX_BOOST_SPEEDS
-#: accepted units with their factors (JSBSim's own: FGJSBBase's conversion table)
-_UNITS = {"-": {}, "PSI": {"PSI": 1.0, "INHG": 1.0 / 2.03625437}, "HP": {"HP": 1.0, "WATTS": 0.001341022},
+#: accepted units with their factors (JSBSim's own: FGJSBBase's conversion table); None: a plain
+#: number, whatever the unit attribute says (FGPiston does not convert it)
+_UNITS = {"-": None, "PSI": {"PSI": 1.0, "INHG": 1.0 / 2.03625437}, "HP": {"HP": 1.0, "WATTS": 0.001341022},
           "FT": {"FT": 1.0, "M": 3.2808399}}  # fmt: skip
 
 
@@ -43,16 +45,7 @@ class Supercharger:
 
     def __init__(self, node: Node):
         def num(tag, unit, default):
-            el = node.find(tag)
-            if el is None:
-                return default
-            given = el.attrib.get("unit", "").strip().upper()
-            if not given or unit == "-":  # FGPiston reads these as plain numbers, whatever the unit says
-                return el.number()
-            if given not in _UNITS[unit]:
-                accepted = ", ".join(_UNITS[unit]) or "none"
-                raise el.error(f"unit '{given}' is not supported here (accepted: {accepted})")
-            return el.number() * _UNITS[unit][given]
+            return optional_number(node, tag, default, _UNITS[unit])
 
         count = int(node.find("numboostspeeds").number())
         self.override = int(num("boostoverride", "-", 0.0)) == 1
@@ -86,7 +79,6 @@ class Supercharger:
             self.takeoff_map[i] = self.rated_map[i] + max(takeoff_boost - boost[0], 0.0) * PSI_TO_PA
             self.multiplier[i] = self.rated_map[i] / (std_pressure_psf(altitude[i]) * PSFTOPA)
         self.count = count
-        self.node = node
 
     @property
     def active(self) -> bool:

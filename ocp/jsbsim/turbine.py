@@ -27,10 +27,13 @@ import casadi as ca
 from ocp.jsbsim.files import Node
 from ocp.jsbsim.functions import translate
 from ocp.jsbsim.properties import STD_SL_DENSITY, Resolver, normalize
+from ocp.jsbsim.units import optional_number
 
 #: the width (% N2) of the smoothed rate limit of the spool (see the module docstring)
 SEEK_WIDTH = 1.0
 
+#: the thrusts, which FGTurbine reads as plain numbers in lbf: only those spellings are taken
+_UNITS = {"milthrust": {"LBS": 1.0, "LBF": 1.0}, "maxthrust": {"LBS": 1.0, "LBF": 1.0}}
 _FUNCTIONS = ("IdleThrust", "MilThrust", "AugThrust", "Injection", "N1SpoolUp", "N1SpoolDown",
               "N2SpoolUp", "N2SpoolDown")  # fmt: skip
 
@@ -45,13 +48,7 @@ class Turbine:
         self.index = index
 
         def num(tag, default):
-            el = node.find(tag)
-            if el is None:
-                return default
-            unit = el.attrib.get("unit", "LBS").strip().upper()
-            if tag in ("milthrust", "maxthrust") and unit not in ("LBS", "LBF"):
-                raise el.error(f"unit '{unit}' is not supported here (LBS)")
-            return el.number()
+            return optional_number(node, tag, default, _UNITS.get(tag))
 
         self.mil_thrust = num("milthrust", 10000.0)
         self.max_thrust = num("maxthrust", 10000.0)

@@ -27,6 +27,7 @@ import casadi as ca
 from ocp.jsbsim.files import Node
 from ocp.jsbsim.functions import translate
 from ocp.jsbsim.properties import Resolver, normalize
+from ocp.jsbsim.units import optional_number
 
 #: the width (% N1) over which the acceleration and deceleration rates blend (module docstring)
 SEEK_WIDTH = 1.0
@@ -34,7 +35,7 @@ HPTOFTLBSSEC = 550.0
 
 #: element -> the units accepted: FGTurboProp reads these numbers as they are (hp, ft lbf), without
 #: converting a unit attribute, so only these spellings of its own units are taken
-_UNITS = {"maxpower": ("HP",), "ielumaxtorque": ("FT*LB", "FT*LBS", "LBS*FT", "FT*LBF")}
+_UNITS = {"maxpower": {"HP": 1.0}, "ielumaxtorque": {u: 1.0 for u in ("FT*LB", "FT*LBS", "LBS*FT", "FT*LBF")}}
 
 
 class TurboProp:
@@ -49,15 +50,8 @@ class TurboProp:
         self.index = index
 
         def num(tag, default):
-            el = node.find(tag)
-            if el is None:
-                return default
-            unit = el.attrib.get("unit", "").strip().upper()
-            accepted = _UNITS.get(tag)
-            if unit and accepted and unit not in accepted:
-                raise el.error(f"unit '{unit}' is not supported here: FGTurboProp reads the number as "
-                               f"{accepted[0]} whatever the unit says (accepted: {', '.join(accepted)})")  # fmt: skip
-            return el.number()
+            note = "; FGTurboProp reads the number as it is, whatever the unit says"
+            return optional_number(node, tag, default, _UNITS.get(tag), note)
 
         if node.find("maxpower") is None:  # FGTurboProp leaves it undefined
             raise node.error("a turboprop engine needs <maxpower> (hp)")
@@ -100,14 +94,15 @@ class TurboProp:
         """The steady N1 (%) for a throttle position (0..1)."""
         return self.idle_n1 + throttle * (self.max_n1 - self.idle_n1)
 
-    def evaluate(self, n1, engine_rpm, throttle, resolver: Resolver) -> dict:
-        """Power (ft lbf/s and hp) at N1 ``n1`` (%) and engine speed ``engine_rpm`` (RPM), and
-        dN1/dt (%/s)."""
+    def power(self, n1, engine_rpm, resolver: Resolver) -> dict:
+        """Power (ft lbf/s and hp) at N1 ``n1`` (%) and engine speed ``engine_rpm`` (RPM)."""
         vc = resolver.get(self.property_name("EnginePowerVC"), self.node)
         hp = ca.fmin(self.power_table(engine_rpm, n1) * vc, self.max_power)
         power = hp * HPTOFTLBSSEC
-        power = ca.if_else(engine_rpm <= 0.1, ca.fmax(power, 0.0), power)
+        return {"power": ca.if_else(engine_rpm <= 0.1, ca.fmax(power, 0.0), power), "hp": hp}
+
+    def n1_rate(self, n1, throttle):
+        """dN1/dt (%/s) at N1 ``n1`` (%) and a throttle position (module docstring)."""
         error = self.target_n1(throttle) - n1
         accelerate, decelerate = 1.0 / self.delay, 1.0 / (2.4 * self.delay)
-        rate = decelerate + (accelerate - decelerate) * 0.5 * (1.0 + ca.tanh(error / SEEK_WIDTH))
-        return {"power": power, "hp": hp, "n1_dot": rate * error}
+        return (decelerate + (accelerate - decelerate) * 0.5 * (1.0 + ca.tanh(error / SEEK_WIDTH))) * error

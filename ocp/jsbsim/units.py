@@ -60,6 +60,22 @@ def value(node: Node, target: str) -> float:
     return number * factor / tfactor
 
 
+def optional_number(node: Node, tag: str, default, units: dict[str, float] | None = None, note: str = ""):
+    """The number in ``node``'s child ``<tag>``, ``default`` without one: how the engine files'
+    parameters are read. ``units`` maps each unit attribute accepted to its factor into the unit
+    used here, and another unit is an error (``note`` says why, after the accepted ones); with
+    ``units`` None the attribute is ignored, as the engine model reads a plain number."""
+    el = node.find(tag)
+    if el is None:
+        return default
+    unit = el.attrib.get("unit", "").strip().upper()
+    if not unit or units is None:
+        return el.number()
+    if unit not in units:
+        raise el.error(f"unit '{unit}' is not supported here (accepted: {', '.join(units) or 'none'}){note}")
+    return el.number() * units[unit]
+
+
 def triplet(node: Node, target: str = "IN") -> tuple[float, float, float]:
     """The ``<x>``, ``<y>``, ``<z>`` of a ``<location>`` (unit from its attribute) in ``target``."""
     unit = node.attrib.get("unit", target)
