@@ -44,16 +44,21 @@ class Actuator:
     rate_limit: float | None = None
 
     def __post_init__(self):
-        tau, rate = self.time_constant, self.rate_limit
-        if isinstance(tau, bool) or not isinstance(tau, int | float) or not math.isfinite(tau) or tau <= 0:
-            raise InputError(f"actuator time_constant must be a positive number of seconds, got {tau!r}")
-        if rate is not None and (
-            isinstance(rate, bool)
-            or not isinstance(rate, int | float)
-            or not math.isfinite(rate)
-            or rate <= 0
-        ):
-            raise InputError(f"actuator rate_limit must be a positive number (unit per second), got {rate!r}")
+        if not _positive(self.time_constant):
+            raise InputError(
+                f"actuator time_constant must be a positive number of seconds, got {self.time_constant!r}"
+            )
+        if self.rate_limit is not None and not _positive(self.rate_limit):
+            raise InputError(
+                f"actuator rate_limit must be a positive number (unit per second), got {self.rate_limit!r}"
+            )
+
+
+def _positive(value) -> bool:
+    """A finite positive number (not a bool)."""
+    return (
+        not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value) and value > 0
+    )
 
 
 class _ActuatedPoint:

@@ -21,6 +21,7 @@ import math
 from collections.abc import Callable
 
 from ocp.maneuvers.mesh import Mesh
+from ocp.maneuvers.nlp import variable_scale
 
 RELAXATION = 0.05  # of each relaxed final condition's scale
 COARSE_FRACTION = 3  # the coarse mesh has 1/COARSE_FRACTION of the intervals
@@ -50,7 +51,7 @@ def relaxed_finals(maneuver) -> list[tuple]:
             schema = next((s for s in (model.states, model.controls, model.outputs) if name in s), None)
             if schema is None:
                 continue
-            scale = maneuver.scales.get(name, abs(schema[name].nominal)) or 1.0
+            scale = variable_scale(maneuver, schema[name])
             saved.append((phase, name, (lo, hi)))
             phase.final_conditions[name] = (lo - RELAXATION * scale, hi + RELAXATION * scale)
     return saved

@@ -16,10 +16,10 @@ simulation still diverges or leaves the bounds.
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 
 from ocp.core.cache import cached
+from ocp.linear.linearization import jacobian_function
 from ocp.simulation.rk4 import rk4_step_function
 
 STEPS = 200  # RK4 steps over the phase
@@ -56,8 +56,7 @@ def guided_states(model, T: float, x0: dict, x1: dict, u0: np.ndarray, p: np.nda
     names = model.state_names
     xs = np.array([x0[n] for n in names], dtype=float)
     target = np.array([x1[n] if x1[n] is not None else x0[n] for n in names], dtype=float)
-    jac = model.dynamics.factory("guidance_jac", ["x", "u", "p"], ["jac:xdot:x", "jac:xdot:u"])
-    A, B = (np.array(ca.DM(m)) for m in jac(xs, u0, p))
+    A, B = (np.array(m) for m in jacobian_function(model)(xs, u0, p)[:2])
     sx = np.abs(model.states.nominal) + 1e-12
     su = np.abs(model.controls.nominal) + 1e-12
     weights = np.where([x1[n] is not None for n in names], FINAL_WEIGHT, 1.0)

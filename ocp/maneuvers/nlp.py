@@ -39,6 +39,13 @@ WARM_START_OPTIONS = {
 }
 
 
+def variable_scale(maneuver, var) -> float:
+    """The scale of a state, control or output in ``maneuver``: its ``scales`` entry, else the
+    variable's nominal magnitude (1 where that is 0)."""
+    s = maneuver.scales.get(var.name, abs(var.nominal))
+    return s if s > 0 else 1.0
+
+
 class PhaseLayout:
     """The symbols, scales and bounds of one phase."""
 
@@ -142,8 +149,7 @@ class ManeuverNLP:
 
     # --- scales and bounds ----------------------------------------------------------------------
     def scale(self, var) -> float:
-        s = self.maneuver.scales.get(var.name, abs(var.nominal))
-        return s if s > 0 else 1.0
+        return variable_scale(self.maneuver, var)
 
     def path_bounds(self, phase, schema, columns: int) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = schema.lower.copy(), schema.upper.copy()

@@ -141,12 +141,12 @@ class NodeDerivatives:
         outer_jac = [go, ca.jacobian(go, ws), _cols(ca.jacobian(go, zs), iz)]
         lf, lg = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
 
+        z_jac, D = self._jacobian()  # one expression, evaluated by each derivative function
         fv, fw, fz = self._outer("outer_grad", [ws, ps, zs], outer_grad, [w, p])
-        grad = fw + ca.mtimes(self._jacobian()[1].T, fz) if fz.nnz() else fw
+        grad = fw + ca.mtimes(D.T, fz) if fz.nnz() else fw
         # dense: the solver reads the gradient as a full vector
         self.grad_f = ca.Function("nlp_grad_f", [w, p], [fv, ca.densify(grad)])
 
-        z_jac, D = self._jacobian()
         gv, gw, gz = self._outer("outer_jac", [ws, ps, zs], outer_jac, [w, p], z_jac)
         self.jac_g = ca.Function("nlp_jac_g", [w, p], [gv, gw + ca.mtimes(gz, D)])
 
@@ -162,7 +162,6 @@ class NodeDerivatives:
         Hww, Hwz, Hzz, mu = self._outer("outer_hess", [ws, ps, zs, lam_f, lam_g], outer_hess, [w, p, lf, lg])
         H = Hww + self._node_hessians(mu)
         if Hwz.nnz() or Hzz.nnz():
-            D = self._jacobian()[1]
             cross = ca.mtimes(Hwz, D)
             H = H + cross + cross.T + ca.mtimes([D.T, Hzz, D])
         self.hess_lag = ca.Function("nlp_hess_l", [w, p, lf, lg], [ca.triu(H)])
