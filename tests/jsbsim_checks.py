@@ -3,6 +3,7 @@ trim with the weight its forces carry there."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from ocp.jsbsim import reference
@@ -22,6 +23,18 @@ AIR_PROPERTIES = ("velocities/vt-fps", "aero/alpha-rad", "aero/beta-rad", "veloc
                   "aero/betadot-rad_sec", "position/h-sl-ft", "position/h-agl-ft", "attitude/phi-rad",
                   "attitude/theta-rad", "attitude/psi-rad", "atmosphere/rho-slugs_ft3", "atmosphere/a-fps",
                   "atmosphere/P-psf", "atmosphere/T-R")  # fmt: skip
+
+
+def propulsion_totals(fdm):
+    """JSBSim's propulsive force (lbf) and moment about the c.g. (lbf ft), body axes."""
+    return (np.array([fdm[f"forces/fb{c}-prop-lbs"] for c in "xyz"]),
+            np.array([fdm[f"moments/{c}-prop-lbsft"] for c in "lmn"]))  # fmt: skip
+
+
+def relative_error(value, reference) -> float:
+    """The largest difference from ``reference`` over its largest magnitude."""
+    value, reference = np.asarray(value, dtype=float).ravel(), np.asarray(reference, dtype=float).ravel()
+    return float(np.max(np.abs(value - reference)) / np.abs(reference).max())
 
 
 def jsbsim_trim(aircraft: str, speed_kt: float, altitude_ft: float):

@@ -12,9 +12,19 @@ import math
 import casadi as ca
 import numpy as np
 import pytest
-from jsbsim_checks import AIR_NAMES, AIR_PROPERTIES, FT, jsbsim, jsbsim_trim, needs_jsbsim
+from jsbsim_checks import (
+    AIR_NAMES,
+    AIR_PROPERTIES,
+    FT,
+    jsbsim,
+    jsbsim_trim,
+    needs_jsbsim,
+    propulsion_totals,
+    relative_error,
+)
 
 import ocp
+from ocp.jsbsim import reference
 from ocp.jsbsim.aircraft import COMMANDS
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import EngineInputs, total_pressure
@@ -84,12 +94,9 @@ def _jsbsim_at(aircraft, rng, model, frame=False):
         fdm[key] = value
     for key, value in commands.items():  # before the first frame: actuators start at their input
         fdm[COMMANDS[key][0]] = value
-    fdm.run_ic()
-    fdm["propulsion/set-running"] = -1
-    for e in model.engines.engines:
-        fdm[f"fcs/throttle-cmd-norm[{e.index}]"] = throttle
-    fdm.run_ic()
-    fdm.run_ic()  # positions and the computed mixture follow their commands one frame later
+    reference.start_engines(
+        fdm, {f"fcs/throttle-cmd-norm[{e.index}]": throttle for e in model.engines.engines}
+    )
     fdm.get_propulsion().get_steady_state()
     if frame:  # two: aero/cl-squared is the previous frame's lift, which depends on alphadot
         fdm.run_ic()
@@ -127,17 +134,10 @@ def test_engine_forces_and_moments_match_jsbsim(aircraft):
         ref_thrust = np.array(
             [fdm[f"propulsion/engine[{e.index}]/thrust-lbs"] for e in model.engines.engines]
         )
-        ref_force = np.array([fdm[f"forces/fb{c}-prop-lbs"] for c in "xyz"])
-        ref_moment = np.array([fdm[f"moments/{c}-prop-lbsft"] for c in "lmn"])
-        worst["thrust"] = max(
-            worst["thrust"], float(np.max(np.abs(thrust - ref_thrust)) / np.abs(ref_thrust).max())
-        )
-        worst["force"] = max(
-            worst["force"], float(np.max(np.abs(force - ref_force)) / np.abs(ref_force).max())
-        )
-        worst["moment"] = max(
-            worst["moment"], float(np.max(np.abs(moment - ref_moment)) / np.abs(ref_moment).max())
-        )
+        ref_force, ref_moment = propulsion_totals(fdm)
+        worst["thrust"] = max(worst["thrust"], relative_error(thrust, ref_thrust))
+        worst["force"] = max(worst["force"], relative_error(force, ref_force))
+        worst["moment"] = max(worst["moment"], relative_error(moment, ref_moment))
         # d(RPM)/dt in RPM/s, dN2/dt in %/s: zero at JSBSim's steady state (JSBSim stops within
         # 1e-4 lbf of thrust change per half-second step)
         worst["rate"] = max(worst["rate"], float(np.max(np.abs(rates))))

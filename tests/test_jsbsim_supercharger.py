@@ -51,13 +51,11 @@ def _jsbsim_engine(root: Path, rng):
     throttle = rng.choice([rng.uniform(0.3, 0.97), rng.uniform(0.985, 1.0)])
     # leaned with the ambient pressure, as a pilot does (full rich stops the engine up high)
     mixture = min(1.0, rng.uniform(0.8, 1.0) * (1 - 6.8756e-6 * altitude) ** 5.2559)
+    commands = {}
+    for i in range(fdm.get_propulsion().get_num_engines()):
+        commands[f"fcs/throttle-cmd-norm[{i}]"], commands[f"fcs/mixture-cmd-norm[{i}]"] = throttle, mixture
+    reference.start_engines(fdm, commands)
     with reference.quiet_jsbsim_output():
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        for i in range(fdm.get_propulsion().get_num_engines()):
-            fdm[f"fcs/throttle-cmd-norm[{i}]"], fdm[f"fcs/mixture-cmd-norm[{i}]"] = throttle, mixture
-        fdm.run_ic()
-        fdm.run_ic()
         fdm.get_propulsion().get_steady_state()
     return fdm
 

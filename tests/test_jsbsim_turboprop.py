@@ -11,7 +11,15 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import pytest
-from jsbsim_checks import AIR_NAMES, AIR_PROPERTIES, FT, jsbsim, needs_jsbsim
+from jsbsim_checks import (
+    AIR_NAMES,
+    AIR_PROPERTIES,
+    FT,
+    jsbsim,
+    needs_jsbsim,
+    propulsion_totals,
+    relative_error,
+)
 
 import ocp
 from ocp.jsbsim import coverage, reference
@@ -44,14 +52,11 @@ def _jsbsim_running(model, rng, full_power: bool = False):
         fdm[key] = value
     for c in ("elevator", "aileron", "rudder", "flaps"):
         fdm[COMMANDS[c][0]] = controls[c]
-    with reference.quiet_jsbsim_output():
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        for e in model.engines.engines:
-            fdm[f"fcs/throttle-cmd-norm[{e.index}]"] = controls["throttle"]
-            fdm[f"fcs/advance-cmd-norm[{e.index}]"] = controls["propeller"]
-        fdm.run_ic()
-        fdm.run_ic()
+    commands = {}
+    for e in model.engines.engines:
+        commands[f"fcs/throttle-cmd-norm[{e.index}]"] = controls["throttle"]
+        commands[f"fcs/advance-cmd-norm[{e.index}]"] = controls["propeller"]
+    reference.start_engines(fdm, commands)
     # at full power the IELU keeps acting (the torque stays at its limit): no waiting for it to stop
     reference.running_frames(fdm, settle_s=0.0 if full_power else 60.0)
     return fdm, controls
@@ -122,16 +127,9 @@ def test_turboprop_power_thrust_and_moments_match_jsbsim(twin_otter):
             worst["n1"] = max(worst["n1"], abs(x[model.engines.spool_name(e)] - target))
             worst["n1_dot"] = max(worst["n1_dot"], abs(xdot[model.engines.spool_name(e)]))
             worst["rpm_dot"] = max(worst["rpm_dot"], abs(xdot[model.engines.state_name(e)]))
-        force = np.array(ca.evalf(prop["force"])).ravel()
-        moment = np.array(ca.evalf(prop["moment"])).ravel()
-        ref_force = np.array([fdm[f"forces/fb{c}-prop-lbs"] for c in "xyz"])
-        ref_moment = np.array([fdm[f"moments/{c}-prop-lbsft"] for c in "lmn"])
-        worst["force"] = max(
-            worst["force"], float(np.max(np.abs(force - ref_force)) / np.abs(ref_force).max())
-        )
-        worst["moment"] = max(
-            worst["moment"], float(np.max(np.abs(moment - ref_moment)) / np.abs(ref_moment).max())
-        )
+        ref_force, ref_moment = propulsion_totals(fdm)
+        worst["force"] = max(worst["force"], relative_error(ca.evalf(prop["force"]), ref_force))
+        worst["moment"] = max(worst["moment"], relative_error(ca.evalf(prop["moment"]), ref_moment))
     assert worst["n1"] < 1e-6, worst  # JSBSim's N1 has reached the target the translation holds
     assert worst["power"] < 1e-9 and worst["thrust"] < 1e-9, worst
     assert worst["force"] < 1e-9 and worst["moment"] < 1e-9, worst
@@ -190,12 +188,7 @@ def test_running_frames_wait_until_the_ielu_lets_go():
     until the IELU has let go and N1 sits at the target the translation holds."""
     fdm = reference.executive(jsbsim.get_default_root_dir(), "pogo-jsbsim")
     fdm["ic/u-fps"], fdm["ic/h-sl-ft"] = 250.0, 5000.0
-    with reference.quiet_jsbsim_output():
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        fdm["fcs/throttle-cmd-norm[0]"] = 0.7
-        fdm.run_ic()
-        fdm.run_ic()
+    reference.start_engines(fdm, {"fcs/throttle-cmd-norm[0]": 0.7})
     reference.running_frames(fdm)
     engine = ocp.load_model("jsbsim:pogo-jsbsim").engines.engines[0].engine
     assert fdm["propulsion/engine[0]/ielu_intervent"] == 0

@@ -74,6 +74,20 @@ def body_accelerations(fdm) -> tuple[float, float]:
     return lin, ang
 
 
+def start_engines(fdm, engine_commands: dict) -> None:
+    """Run the initial condition, start every engine (``propulsion/set-running`` -1) and set the
+    engine command properties (``{"fcs/throttle-cmd-norm[0]": 0.7, ...}``); two more
+    initial-condition frames, as positions and computed mixtures follow their commands one frame
+    later."""
+    with quiet_jsbsim_output():
+        fdm.run_ic()
+        fdm["propulsion/set-running"] = -1
+        for prop, value in engine_commands.items():
+            fdm[prop] = value
+        fdm.run_ic()
+        fdm.run_ic()
+
+
 def running_frames(fdm, frames: int = 3, settle_s: float = 60.0) -> None:
     """Run the engines at their steady state, then ``frames`` time steps with JSBSim's integrators
     off (``simulation/integrator/*`` 0, none), so that the aircraft's state stays as it is while
@@ -125,21 +139,19 @@ def at_trim(root, name: str, model, point, running: bool = False) -> tuple[float
     for control, (prop, *_rest) in COMMANDS.items():
         if control in u:
             fdm[prop] = u[control]
-    with quiet_jsbsim_output():
-        fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        for e in model.engines.engines if model.engines is not None else []:
-            for kind, prop in (("throttle", "throttle-cmd-norm"), ("mixture", "mixture-cmd-norm"),
-                               ("propeller", "advance-cmd-norm")):  # fmt: skip
-                control = model.engines.control_name(kind, e)
-                if control in u:
-                    fdm[f"fcs/{prop}[{e.index}]"] = u[control]
-        fdm.run_ic()
-        fdm.run_ic()  # positions and computed mixtures follow their commands one frame later
-        if not running:
+    engine_commands = {}
+    for e in model.engines.engines if model.engines is not None else []:
+        for kind, prop in (("throttle", "throttle-cmd-norm"), ("mixture", "mixture-cmd-norm"),
+                           ("propeller", "advance-cmd-norm")):  # fmt: skip
+            control = model.engines.control_name(kind, e)
+            if control in u:
+                engine_commands[f"fcs/{prop}[{e.index}]"] = u[control]
+    start_engines(fdm, engine_commands)
+    if running:
+        running_frames(fdm)
+    else:
+        with quiet_jsbsim_output():
             fdm.get_propulsion().get_steady_state()
             fdm.run_ic()
             fdm.run_ic()
-    if running:
-        running_frames(fdm)
     return body_accelerations(fdm)
