@@ -83,7 +83,8 @@ class Engine:
         self.thruster = _THRUSTERS[thruster.tag](thruster, location, index, local)
         if (self.engine.kind in PROPELLER_ENGINES) != (self.thruster.kind == "propeller"):
             raise thruster.error(
-                f"a {self.engine.kind} engine with a {thruster.tag} thruster is not translated"
+                f"a {self.engine.kind} engine with a {thruster.tag} thruster is not translated; use "
+                "propulsion='thrust' (model name jsbsim:aircraft=NAME,propulsion=thrust)"
             )
         self.node = node
 
