@@ -194,6 +194,8 @@ class F16(RigidBodyAircraft):
             if value not in allowed:
                 raise UnknownNameError(kind, str(value), list(allowed))
         self.interpolation = interpolation
+        #: generated C looks the linear tables up by index (ocp.physics.table_index)
+        self.indexed_lookups = interpolation == "linear"
         self.moments = moments
         self.engine = engine
         self.data = load_data()

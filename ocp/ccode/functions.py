@@ -9,6 +9,7 @@ from pathlib import Path
 import casadi as ca
 
 from ocp.ccode.compiled import DIFFERENTIABLE
+from ocp.core.generated_form import generated_form
 from ocp.core.model import Model
 from ocp.simulation.rk4 import rk4_step_function
 
@@ -23,19 +24,29 @@ def own_files(c_name: str) -> tuple[str, ...]:
     )  # fmt: skip
 
 
-def build_functions(model: Model, c_name: str, trim: bool = False) -> dict[str, ca.Function]:
+def build_functions(
+    model: Model, c_name: str, trim: bool = False, generated: bool = True
+) -> dict[str, ca.Function]:
     """The CasADi Functions that are generated, by role, named ``<c_name>_<role>``; plus the
     Jacobians of the DIFFERENTIABLE ones under ``jac_<role>``, and with ``trim`` the trim solver
-    (:mod:`ocp.ccode.trim_solver`) under ``trim``."""
-    sym = model.symbol_type
+    (:mod:`ocp.ccode.trim_solver`) under ``trim``. They are built from the model's generated form
+    (:mod:`ocp.core.generated_form`: tables looked up by index where the model has them), or with
+    ``generated=False`` from its own Functions, which the compiled library is checked against."""
+    form = generated_form(model) if generated else None
+    sym = form.symbol_type if form else model.symbol_type
+    dynamics = form.dynamics if form else model.dynamics
+    outputs = form.outputs if form else model.output_function
     nx, nu, np_ = len(model.states), len(model.controls), len(model.parameters)
     x = _input_symbol(sym, model.states.names, "x")
     u = _input_symbol(sym, model.controls.names, "u")
     p = _input_symbol(sym, model.parameters.names, "p")
     dt = sym.sym("dt")
-    xdot = model.dynamics(x, u, p)
-    y = model.output_function(x, u, p)
-    step = rk4_step_function(model.dynamics, nx, nu, np_, sym)
+    # inlined, so that an MX form is one expression (its Jacobian then differentiates the
+    # expression instead of a call)
+    xdot = dynamics.call([x, u, p], True, False)[0]
+    y = outputs.call([x, u, p], True, False)[0]
+    jac = ca.densify(ca.jacobian(xdot, ca.vertcat(x, u)))
+    step = rk4_step_function(dynamics, nx, nu, np_, sym)
     opts = {"cse": True}
     xup = ["x", "u", "p"]
     out = {
@@ -43,7 +54,7 @@ def build_functions(model: Model, c_name: str, trim: bool = False) -> dict[str, 
         "jacobian": ca.Function(
             f"{c_name}_jacobian",
             [x, u, p],
-            [ca.densify(ca.jacobian(xdot, x)), ca.densify(ca.jacobian(xdot, u))],
+            [jac[:, :nx], jac[:, nx:]],
             xup,
             ["A", "B"],
             opts,

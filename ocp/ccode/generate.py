@@ -247,7 +247,9 @@ def codegen(
             center = (
                 (model.state_array(point["state"]), model.control_array(point["controls"])) if point else None
             )
-            check = check_library(model, functions, files["library"], p_values, center)
+            # against the model's own Functions, which the generated form must reproduce
+            reference = build_functions(model, c_name, generated=False)
+            check = check_library(model, reference, files["library"], p_values, center)
             if trim_solver:
                 from ocp.ccode.trim_solver import check_compiled_trim
 

@@ -27,7 +27,7 @@ from ocp.core.variables import Schema, SchemaError, Variable, describe
 
 #: the optional hooks of :class:`Model`, each declared below with its default (docs/models.md)
 OPTIONAL_HOOKS = (
-    "description", "source", "layout", "symbol_type", "reference_speed", "default_trim_controls",
+    "description", "source", "layout", "symbol_type", "indexed_lookups", "reference_speed", "default_trim_controls",
     "climb_control", "steady_model_states", "handling_class", "flight_phase_category",
     "extra_state_names", "reference_geometry", "summary",
 )  # fmt: skip
@@ -79,6 +79,10 @@ class Model(metaclass=_ModelMeta):
     symbol_type = ca.SX
     """CasADi symbol type used to build the Functions: ``ca.SX`` (default, fastest) or ``ca.MX`` for
     equations that SX cannot express (e.g. calls to an MX-only Function)."""
+    indexed_lookups: bool = False
+    """Whether the model's tables are looked up by index when it is built with MX
+    (:mod:`ocp.physics.table_index`): generated C (:func:`ocp.codegen`, the compiled trim) then
+    builds it in MX (:mod:`ocp.core.generated_form`), with the same values and derivatives."""
     name_option: str | None = None
     """The keyword that ``name:option`` sets when the model is loaded by name (``"data"`` makes
     ``"linear_aero:b747"`` mean ``data="b747"``); None: the model takes no option in its name."""
@@ -264,7 +268,11 @@ class Model(metaclass=_ModelMeta):
 
     @cached_property
     def _symbolic(self):
-        sym = self.symbol_type
+        return self.build_symbolic(self.symbol_type)
+
+    def build_symbolic(self, sym):
+        """``(x, u, p, xdot, y)``: the equations of :meth:`build` on fresh symbols of type ``sym``
+        (the model's ``symbol_type``; :mod:`ocp.core.generated_form` builds them once more in MX)."""
         x = ca.vertcat(*[sym.sym(n) for n in self.state_names])
         u = ca.vertcat(*[sym.sym(n) for n in self.control_names]) if len(self.controls) else sym(0, 1)
         p = ca.vertcat(*[sym.sym(n) for n in self.parameter_names]) if len(self.parameters) else sym(0, 1)

@@ -167,7 +167,8 @@ def export_fmu(
         binary = work / "binaries" / plat / f"{c_name}{_suffix()}"
         binary.parent.mkdir(parents=True)
         _compile(compiler, [src / s for s in sources], binary)
-        check = check_library(model, functions, binary, p0, (x0, u0), roles=FMU_ROLES)
+        reference = build_functions(model, c_name, generated=False)  # the model's own Functions
+        check = check_library(model, reference, binary, p0, (x0, u0), roles=FMU_ROLES)
         check = {"points": check["points"], "max_error": max(check["max_error"].values())}
         from ocp.fmu.check import check_fmi_calls
 

@@ -18,6 +18,8 @@ Two families, each with its own rule outside the breakpoints (none of them clamp
     (:func:`spline_map`); linear beyond the end breakpoints, C2 everywhere.
 
   Either gives, per axis, one basis function per breakpoint, so a 2-D table is the tensor product.
+  For an ``MX`` argument a linear axis is looked up by index instead (:mod:`ocp.physics.table_index`:
+  the same function and derivatives, O(1) per lookup), which is how generated C looks tables up.
 
 * **The climb vehicle's interpolants** (as OpenMDAO computes them, which Dymos uses):
 
@@ -37,6 +39,7 @@ import casadi as ca
 import numpy as np
 
 from ocp.core.errors import ModelError
+from ocp.physics.table_index import IndexedAxis, indexed_lookup1, indexed_lookup2
 
 AXIS_KINDS = ("linear", "spline")
 
@@ -81,10 +84,14 @@ class Axis:
         self.kind = kind
         self.map = spline_map(self.grid) if kind == "spline" else linear_map(self.grid)
 
-    def basis(self, x) -> list:
+    def basis(self, x) -> list | IndexedAxis:
         """The cardinal basis functions at x (a list of expressions, one per breakpoint): the
-        interpolant of values y is ``sum_j y_j basis_j``."""
+        interpolant of values y is ``sum_j y_j basis_j``. For an MX ``x`` on a linear axis, the
+        interval of x instead (:class:`~ocp.physics.table_index.IndexedAxis`), which
+        :func:`lookup1` and :func:`lookup2` look up by index."""
         g = self.grid
+        if self.kind == "linear" and isinstance(x, ca.MX):
+            return IndexedAxis(g, x)
         if self.kind == "spline":
             t = (x - g[0]) / (g[-1] - g[0])
             tg = (g - g[0]) / (g[-1] - g[0])
@@ -98,11 +105,17 @@ class Axis:
 
 def lookup1(basis: Sequence, values: Sequence[float]):
     """1-D lookup: ``values`` (one per breakpoint) combined with the basis of :meth:`Axis.basis`."""
+    if isinstance(basis, IndexedAxis):
+        return indexed_lookup1(basis, values)
     return sum(v * b for v, b in zip(values, basis, strict=True) if v != 0.0)
 
 
 def lookup2(basis_first: Sequence, basis_second: Sequence, data: Sequence[Sequence[float]]):
     """Tensor-product lookup: ``data[i][j]`` with i along the second argument, j along the first."""
+    if isinstance(basis_first, IndexedAxis) and isinstance(basis_second, IndexedAxis):
+        return indexed_lookup2(basis_first, basis_second, data)
+    if isinstance(basis_first, IndexedAxis) or isinstance(basis_second, IndexedAxis):
+        raise ModelError("a table lookup mixes an indexed axis (MX) with a basis (SX or numbers)")
     return sum(bs * lookup1(basis_first, row) for bs, row in zip(basis_second, data, strict=True)
                if any(v != 0.0 for v in row))  # fmt: skip
 
