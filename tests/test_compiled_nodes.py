@@ -64,7 +64,8 @@ def test_by_default_a_solve_compiles_for_the_next_one(cache, monkeypatch):
     first = _hop().solve()
     assert first.success
     deadline = time.monotonic() + 120
-    while len(_libraries(cache)) < 2 and time.monotonic() < deadline:  # the background build
+    # the background build: its libraries appear, then it removes its work folders
+    while (len(_libraries(cache)) < 2 or list(cache.glob("nodes-*/"))) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert len(_libraries(cache)) == 2
     assert not list(cache.glob("nodes-*/"))  # its work folders are gone
