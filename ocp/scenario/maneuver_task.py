@@ -72,17 +72,10 @@ def check_solve_task(task: dict, name: str | None = None) -> None:
     check_keys(task, SOLVE_TASK_KEYS, where)
     flag(task, "plot", True, where)
     model = model_for(task)
-    trim_tables = task.get("trims", {})
-    if not isinstance(trim_tables, dict):
-        raise ScenarioError(f"{where}.trims must be a table of named trim conditions")
-    wind_model = _wind_model(model, task) if trim_tables else None
-    for trim_name, table in trim_tables.items():
-        at = f"{where}.trims.{trim_name}"
-        check_keys(table, set(CONDITION_NAMES), at)
-        make_condition(
-            wind_model, **{"speed": wind_model.reference_speed, **trim_kwargs(table, wind_model, at)}
-        )
-    stand_ins = {trim_name: _StandIn(model) for trim_name in trim_tables}
+    wind_model, requests = _trim_requests(task, model, f"{where}.trims")
+    for _, _, kwargs in requests:
+        make_condition(wind_model, **{"speed": wind_model.reference_speed, **kwargs})
+    stand_ins = {trim_name: _StandIn(model) for trim_name, _, _ in requests}
     model = actuated_model(model, task.get("actuators"))
     problem = maneuver_from_dict(model, {k: v for k, v in task.items() if k in TOP_KEYS}, stand_ins)
     options = {k: v for k, v in problem.solve_options.items() if k != "on_failure"}
@@ -100,15 +93,10 @@ def solve_task(task: dict, progress=None):
     check_keys(task, SOLVE_TASK_KEYS, f"task '{task.get('name', 'solve')}'")
     model = model_for(task)
     trims = {}
-    trim_tables = task.get("trims", {})
-    if not isinstance(trim_tables, dict):
-        raise ScenarioError("trims must be a table of named trim conditions")
-    wind_model = _wind_model(model, task) if trim_tables else None
-    for trim_name, table in trim_tables.items():
-        where = f"trims.{trim_name}"
-        check_keys(table, set(CONDITION_NAMES), where)
+    wind_model, requests = _trim_requests(task, model, "trims")
+    for trim_name, where, kwargs in requests:
         try:
-            point = trim(wind_model, **trim_kwargs(table, wind_model, where))
+            point = trim(wind_model, **kwargs)
         except TrimError as exc:
             raise ScenarioError(f"{where}: {exc}") from None
         trims[trim_name] = point if model.layout == "wind" else point.in_layout(model.layout)
@@ -119,6 +107,21 @@ def solve_task(task: dict, progress=None):
     options.setdefault("on_failure", "return")
     solution = problem.solve(**options, progress=progress)
     return model, solution, trims
+
+
+def _trim_requests(task: dict, model, where: str):
+    """``(wind-axis model, [(trim name, where it is, trim keywords)])``: the task's named trim
+    conditions, their keys and values checked (``where`` names the trims table in messages)."""
+    trim_tables = task.get("trims", {})
+    if not isinstance(trim_tables, dict):
+        raise ScenarioError(f"{where} must be a table of named trim conditions")
+    wind_model = _wind_model(model, task) if trim_tables else None
+    requests = []
+    for trim_name, table in trim_tables.items():
+        at = f"{where}.{trim_name}"
+        check_keys(table, set(CONDITION_NAMES), at)
+        requests.append((trim_name, at, trim_kwargs(table, wind_model, at)))
+    return wind_model, requests
 
 
 def _wind_model(model, task: dict):
