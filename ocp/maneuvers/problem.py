@@ -359,10 +359,12 @@ class Maneuver:
             nlp = ManeuverNLP(self, meshes, options, notify.progress, index)
             return nlp.solve(previous, on_failure="return", callback=notify)
 
-        pending = {"continuation": continuation and guess is None and warm_start is None}
+        first_by_continuation = continuation and guess is None and warm_start is None
 
-        def solve_first(meshes, previous):  # the first mesh may go through continuation
-            if pending.pop("continuation", False):
+        def solve_mesh(meshes, previous):  # the first mesh may go through continuation
+            nonlocal first_by_continuation
+            if first_by_continuation:
+                first_by_continuation = False
                 return solve_with_continuation(self, solve_once, meshes, notify.continuation)
             return solve_once(meshes, previous)
 
@@ -377,7 +379,7 @@ class Maneuver:
         guess = guess if warm_start is None else warm_start
         with notify.solving():
             try:
-                solution = refine_loop(solve_first, meshes, kinds, settings, guess, notify, deadline)
+                solution = refine_loop(solve_mesh, meshes, kinds, settings, guess, notify, deadline)
             finally:  # compile what the solve ran without, for the next one (not beside its meshes)
                 compiled_nodes.start_pending()
             notify.verifying(resimulate)
