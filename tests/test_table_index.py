@@ -142,3 +142,33 @@ def test_a_model_without_indexed_lookups_keeps_its_own_functions():
     assert not form.indexed and form.dynamics is beaver.dynamics
     spline = ocp.load_model("f16", interpolation="bspline")
     assert not generated_form(spline).indexed
+
+
+def test_a_lookup_with_one_argument_a_number_is_the_hinge_sum():
+    rng = np.random.default_rng(8)
+    g1, g2 = GRIDS["uniform"], GRIDS["non-uniform"]
+    data = rng.standard_normal((g2.size, g1.size))
+    a1, a2 = Axis(g1), Axis(g2)
+    x_sx, x_mx = ca.SX.sym("x"), ca.MX.sym("x")
+    for second in (-12.5, 3.3):  # on a breakpoint and between
+        want = ca.Function("w", [x_sx], [lookup2(a1.basis(x_sx), a2.basis(second), data)])
+        got = ca.Function("g", [x_mx], [lookup2(a1.basis(x_mx), a2.basis(second), data)])
+        for x in _points(g1, rng):
+            assert float(got(x)) == pytest.approx(float(want(x)), rel=1e-12, abs=1e-12)
+    f16 = ocp.load_model("f16")  # its public engine law takes numbers or expressions
+    power, h = ca.MX.sym("power"), ca.MX.sym("h")
+    thrust = ca.Function("t", [power, h], [f16.thrust(power, h, 0.5)])
+    assert float(thrust(80.0, 3000.0)) == pytest.approx(float(f16.thrust(80.0, 3000.0, 0.5)), rel=1e-12)
+
+
+def test_building_the_generated_form_leaves_the_model_as_it_is():
+    import threading
+
+    f16 = ocp.load_model("f16")
+    built = threading.Thread(target=generated_form, args=(f16,))
+    built.start()
+    dynamics = f16.dynamics  # built meanwhile in this thread: SX, as the model declares
+    built.join()
+    assert dynamics.is_a("SXFunction") and f16.output_function.is_a("SXFunction")
+    assert "symbol_type" not in vars(f16) and f16.symbol_type is ca.SX
+    assert generated_form(f16).dynamics.is_a("MXFunction")

@@ -10,14 +10,12 @@ only: CasADi's virtual machine evaluates the SX form faster, and SX cannot call 
 
 from __future__ import annotations
 
-import threading
+import copy
 from dataclasses import dataclass
 
 import casadi as ca
 
 from ocp.core.cache import cached
-
-_BUILD_LOCK = threading.Lock()
 
 
 @dataclass(frozen=True)
@@ -42,19 +40,11 @@ def _build(model) -> GeneratedForm:
         return GeneratedForm(
             model.symbol_type, model.dynamics, model.output_function, model.dynamics_and_outputs, False
         )
-    with _BUILD_LOCK:
-        # the builders read the model's symbol type; an instance attribute shadows the class's for
-        # the one build (the lock keeps a second thread from building SX meanwhile)
-        had = "symbol_type" in vars(model)
-        previous = vars(model).get("symbol_type")
-        model.symbol_type = ca.MX
-        try:
-            x, u, p, xdot, y = model.build_symbolic(ca.MX)
-        finally:
-            if had:
-                model.symbol_type = previous
-            else:
-                del model.symbol_type
+    # the builders read the model's symbol type: a twin (the model's state without its built
+    # Functions, see Model.__getstate__) builds in MX, and the model itself is left as it is
+    twin = copy.copy(model)
+    twin.symbol_type = ca.MX
+    x, u, p, xdot, y = twin._symbolic
     names, options = ["x", "u", "p"], {"cse": True}
 
     def function(suffix, outputs, labels):

@@ -81,8 +81,9 @@ class Model(metaclass=_ModelMeta):
     equations that SX cannot express (e.g. calls to an MX-only Function)."""
     indexed_lookups: bool = False
     """Whether the model's tables are looked up by index when it is built with MX
-    (:mod:`ocp.physics.table_index`): generated C (:func:`ocp.codegen`, the compiled trim) then
-    builds it in MX (:mod:`ocp.core.generated_form`), with the same values and derivatives."""
+    (:mod:`ocp.physics.table_index`): the dynamics, Jacobian, outputs and RK4 step that
+    :func:`ocp.codegen` and FMUs generate then build it in MX (:mod:`ocp.core.generated_form`),
+    with the same values and derivatives."""
     name_option: str | None = None
     """The keyword that ``name:option`` sets when the model is loaded by name (``"data"`` makes
     ``"linear_aero:b747"`` mean ``data="b747"``); None: the model takes no option in its name."""
@@ -268,11 +269,7 @@ class Model(metaclass=_ModelMeta):
 
     @cached_property
     def _symbolic(self):
-        return self.build_symbolic(self.symbol_type)
-
-    def build_symbolic(self, sym):
-        """``(x, u, p, xdot, y)``: the equations of :meth:`build` on fresh symbols of type ``sym``
-        (the model's ``symbol_type``; :mod:`ocp.core.generated_form` builds them once more in MX)."""
+        sym = self.symbol_type
         x = ca.vertcat(*[sym.sym(n) for n in self.state_names])
         u = ca.vertcat(*[sym.sym(n) for n in self.control_names]) if len(self.controls) else sym(0, 1)
         p = ca.vertcat(*[sym.sym(n) for n in self.parameter_names]) if len(self.parameters) else sym(0, 1)

@@ -13,7 +13,8 @@ The two forms are the same function with the same derivatives: linear extrapolat
 segments outside the breakpoints, and exactly on an interior breakpoint the slope is the mean of the
 two adjacent slopes (the derivative CasADi gives ``max(x - x_k, 0)`` at ``x = x_k``). The interval
 is found with the breakpoints' own comparisons (``x >= x_k``), so "on a breakpoint" means the same
-in both.
+in both. At an argument that is not finite both forms give a value that is not finite (not
+always the same one).
 """
 
 from __future__ import annotations
@@ -35,7 +36,10 @@ class IndexedAxis:
     with ``c`` = 1/2 there (0 elsewhere) and ``r = h_i / h_{i-1}`` adds nothing to the value and
     half the difference of the slopes to the derivative."""
 
-    def __init__(self, grid: np.ndarray, x):
+    def __init__(self, grid: np.ndarray, x, hinge=None):
+        #: ``hinge()``: the hinge basis at the same argument, for a lookup whose other argument is
+        #: not MX (a number), which cannot be looked up by index
+        self.hinge = hinge
         grid = np.asarray(grid, dtype=float)
         n = len(grid)
         if n < 2:

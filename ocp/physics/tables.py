@@ -91,7 +91,11 @@ class Axis:
         :func:`lookup1` and :func:`lookup2` look up by index."""
         g = self.grid
         if self.kind == "linear" and isinstance(x, ca.MX):
-            return IndexedAxis(g, x)
+            return IndexedAxis(g, x, hinge=lambda: self._cardinal_basis(x))
+        return self._cardinal_basis(x)
+
+    def _cardinal_basis(self, x) -> list:
+        g = self.grid
         if self.kind == "spline":
             t = (x - g[0]) / (g[-1] - g[0])
             tg = (g - g[0]) / (g[-1] - g[0])
@@ -114,8 +118,11 @@ def lookup2(basis_first: Sequence, basis_second: Sequence, data: Sequence[Sequen
     """Tensor-product lookup: ``data[i][j]`` with i along the second argument, j along the first."""
     if isinstance(basis_first, IndexedAxis) and isinstance(basis_second, IndexedAxis):
         return indexed_lookup2(basis_first, basis_second, data)
-    if isinstance(basis_first, IndexedAxis) or isinstance(basis_second, IndexedAxis):
-        raise ModelError("a table lookup mixes an indexed axis (MX) with a basis (SX or numbers)")
+    # an MX argument beside a number: both as hinge sums (an index needs both symbolic)
+    if isinstance(basis_first, IndexedAxis):
+        basis_first = basis_first.hinge()
+    if isinstance(basis_second, IndexedAxis):
+        basis_second = basis_second.hinge()
     return sum(bs * lookup1(basis_first, row) for bs, row in zip(basis_second, data, strict=True)
                if any(v != 0.0 for v in row))  # fmt: skip
 
