@@ -96,3 +96,44 @@ def test_the_example_bench_times_the_trim(generated):
     assert run.returncode == 0, run.stderr
     line = next(row for row in run.stdout.splitlines() if row.startswith(f"{result.c_name}_trim,"))
     assert float(line.split(",")[2]) > 0
+
+
+def test_a_check_that_trims_nothing_is_an_error(generated):
+    from ocp.ccode.trim_solver import check_compiled_trim
+
+    model, result, _ = generated
+    library, p = result.files["library"], model.parameter_array()
+    with pytest.raises(ocp.CodegenError, match=r"could not be checked: ocp\.trim trims .* at none of the 9"):
+        check_compiled_trim(model, result.c_name, library, p, speed=3.0)  # nothing flies at 3 m/s
+    # about another speed the check trims there
+    check = check_compiled_trim(model, result.c_name, library, p, speed=1.1 * model.reference_speed)
+    assert check["trimmed"] >= 6
+
+
+def test_the_cli_trim_solver_keeps_the_condition_of_the_example(tmp_path):
+    import json
+
+    from ocp.cli.app import main
+
+    out = tmp_path / "beaver_c"
+    assert (
+        main(
+            [
+                "codegen",
+                "beaver",
+                "--example",
+                "--trim",
+                "--speed",
+                "40",
+                "--altitude",
+                "300",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    manifest = json.loads((out / "beaver_manifest.json").read_text())
+    point = manifest["operating_point"]
+    assert point["state"]["V"] == pytest.approx(40.0) and point["state"]["h"] == pytest.approx(300.0)
+    assert "beaver_trim" in (out / "beaver.h").read_text()

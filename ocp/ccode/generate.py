@@ -181,6 +181,7 @@ def codegen(
     state: Mapping[str, float] | None = None,
     controls: Mapping[str, float] | None = None,
     duration: float = 10.0,
+    trim_solver: bool = False,
 ) -> CodegenResult:
     """Write ``model``'s dynamics, Jacobian, outputs and RK4 step as C into ``out_dir``.
 
@@ -210,6 +211,9 @@ def codegen(
         is the example's operating point (an object with ``.state`` and ``.controls`` dicts, SI;
         its ``.parameters`` become the written values when ``parameters`` is not given); by
         default a trim at the model's default condition, computed at generation time
+    trim_solver : bool
+        add the trim solver as ``trim=True`` does, while ``trim`` gives the example's operating
+        point
     state, controls : dict, optional
         the example's operating point by name instead of (or on top of) ``trim``
     duration : float, s, default 10
@@ -217,12 +221,13 @@ def codegen(
     """
     started = time.perf_counter()
     model = as_model(model)
-    trim_solver = trim is True
-    if trim_solver:
-        trim = None
+    if not isinstance(trim_solver, bool):
+        raise InputError(f"trim_solver must be True or False, got {trim_solver!r}")
+    if trim is True:
+        trim_solver, trim = True, None
     check_time_grid(duration, dt, "duration", "dt")  # the example program's steps
     model.parameter_array(parameters)  # names and ranges, before anything else
-    c_name = c_identifier(model.name).lower()
+    c_name = c_identifier(model.label).lower()
     if not isinstance(out_dir, str | os.PathLike) or not str(out_dir):
         raise InputError(f"out_dir must be a folder path, got {type(out_dir).__name__}")
     out_dir = Path(out_dir)
@@ -253,7 +258,8 @@ def codegen(
             if trim_solver:
                 from ocp.ccode.trim_solver import check_compiled_trim
 
-                check["trim"] = check_compiled_trim(model, c_name, files["library"], p_values)
+                speed = point["state"]["V"] if point is not None and "V" in point["state"] else None
+                check["trim"] = check_compiled_trim(model, c_name, files["library"], p_values, speed)
         if point is not None:
             files["example"] = write_text(
                 stage.path / "main.c",

@@ -18,13 +18,13 @@ def operating_point(model: Model, trim, state, controls, parameters) -> dict:
             )
         except OcpError as exc:
             raise CodegenError(
-                f"the example starts from a trim of '{model.name}' at its default condition, which "
+                f"the example starts from a trim of '{model.label}' at its default condition, which "
                 f"failed: {exc}; give the example's state and controls (state=, controls= or "
                 "--state/--control) or trim="
             ) from None
         if getattr(trim, "success", True) is False:
             raise CodegenError(
-                f"the example needs a trim point, and the trim of '{model.name}' at its default "
+                f"the example needs a trim point, and the trim of '{model.label}' at its default "
                 f"condition failed ({getattr(trim, 'status', 'no status')}); give state= and "
                 "controls= (--state/--control) or trim="
             )

@@ -28,9 +28,12 @@ def trim_function(model: Model, name: str) -> ca.Function:
         raise CodegenError(f"{exc}; no C trim solver") from None
 
 
-def check_conditions(model: Model) -> list[tuple[float, float, float, float, float]]:
-    """A grid of conditions around the model's reference speed (level, climbing, turning, high)."""
-    V = model.reference_speed or 100.0
+def check_conditions(
+    model: Model, speed: float | None = None
+) -> list[tuple[float, float, float, float, float]]:
+    """A grid of conditions around ``speed`` (m/s; default the model's reference speed): level,
+    climbing, turning, high."""
+    V = speed or model.reference_speed or 100.0
     out = []
     for speed in (0.9 * V, V, 1.1 * V):
         for altitude, climb, turn in (
@@ -42,10 +45,13 @@ def check_conditions(model: Model) -> list[tuple[float, float, float, float, flo
     return out
 
 
-def check_compiled_trim(model: Model, c_name: str, library, p_values: np.ndarray) -> dict:
-    """Compare the compiled trim solver with ``ocp.trim`` on :func:`check_conditions`: where Python
-    trims, the C status is 0 and x, u agree to 1e-8 (scaled by nominal values); where Python fails,
-    the C status is 1. Raises CodegenError otherwise."""
+def check_compiled_trim(
+    model: Model, c_name: str, library, p_values: np.ndarray, speed: float | None = None
+) -> dict:
+    """Compare the compiled trim solver with ``ocp.trim`` on :func:`check_conditions` about
+    ``speed``: where Python trims, the C status is 0 and x, u agree to 1e-8 (scaled by nominal
+    values); where Python fails, the C status is 1. Raises CodegenError otherwise, and when
+    Python trims none of the conditions (nothing would have been compared)."""
     from ocp.core.errors import CodegenError, TrimError
     from ocp.steady.solver import trim
 
@@ -53,7 +59,7 @@ def check_compiled_trim(model: Model, c_name: str, library, p_values: np.ndarray
     parameters = model.parameters.to_dict(p_values)
     worst, trimmed, refused = 0.0, 0, 0
     scale = np.concatenate([model.states.nominal, model.controls.nominal])
-    for condition in check_conditions(model):
+    for condition in check_conditions(model, speed):
         x, u, status, _ = (np.asarray(v).reshape(-1) for v in compiled(condition, p_values))
         try:
             point = trim(model, condition[0], altitude=condition[1], climb_angle=condition[2],
@@ -74,6 +80,13 @@ def check_compiled_trim(model: Model, c_name: str, library, p_values: np.ndarray
         )
         worst = max(worst, float(np.max(np.abs(np.concatenate([x, u]) - expected) / scale)))
         trimmed += 1
+    if not trimmed:
+        V = speed or model.reference_speed or 100.0
+        raise CodegenError(
+            f"the compiled {c_name}_trim could not be checked: ocp.trim trims {model.label} at none of the "
+            f"{refused} check conditions about {V:g} m/s; give an operating point it trims at (--example "
+            "with --speed and --altitude, or ocp.codegen(..., trim=<TrimPoint>, trim_solver=True))"
+        )
     if worst > 1e-8:
         raise CodegenError(
             f"the compiled {c_name}_trim differs from ocp.trim by {worst:.2e} (scaled; limit 1e-8)"

@@ -121,7 +121,8 @@ def run(args) -> int:
         force=args.force,
         state=state,
         controls=controls,
-        trim=True if args.trim else point,
+        trim=point,
+        trim_solver=args.trim,
     )
     if args.json:
         print_json(result.to_dict())
@@ -154,7 +155,7 @@ def _write_fmu(args, model, dt, point, state, controls, params) -> int:
     from ocp.ccode.text import c_identifier
     from ocp.fmu.export import export_fmu
 
-    out = args.out if args.out is not None else f"{c_identifier(model.name).lower()}.fmu"
+    out = args.out if args.out is not None else f"{c_identifier(model.label).lower()}.fmu"
     result = export_fmu(
         model,
         out,

@@ -146,7 +146,7 @@ def export_fmu(
     model.parameter_array(parameters)
     x0, u0, p0, start = _start_values(model, trim, state, controls, parameters)
     compiler = find_compiler()
-    c_name = c_identifier(model.name).lower()
+    c_name = c_identifier(model.label).lower()
     plat = _platform(fmi_version)
     functions = {role: f for role, f in build_functions(model, c_name).items() if role in FMU_ROLES}
     variables = fmu_variables(model, x0, u0, p0)
