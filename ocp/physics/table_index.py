@@ -50,7 +50,7 @@ class IndexedAxis:
         if uniform:
             # the index from the spacing, corrected by the breakpoints' own comparisons where
             # rounding put it one interval off
-            guess = ca.fmin(ca.fmax(ca.floor((x - grid[0]) / steps[0]), 0), n - 2)
+            guess = ca.fmin(ca.fmax(ca.floor((x - grid[0]) * (1.0 / steps[0])), 0), n - 2)
             below = ca.logic_and(x < nodes[guess], guess > 0)
             above = ca.logic_and(x >= nodes[guess + 1], guess < n - 2)
             i = guess - below + above
