@@ -29,6 +29,26 @@ def test_sweep_keeps_failed_points_and_matches_single_trims(beaver):
     assert "NO" in result.report()
 
 
+def test_a_grid_of_condition_values_is_checked_as_each_point_would_be(beaver):
+    from ocp.core.errors import InputError
+    from ocp.steady.condition import make_condition
+    from ocp.steady.sweeping import sweep_conditions
+
+    grid = {"speed": [40.0, 45], "altitude": [0.0, 600.0, 1200.0], "turn_rate": [0.0, -0.05]}
+    _, values, conditions = sweep_conditions(beaver, grid, heading=1.0, parameters={"mass": 2100.0})
+    assert len(conditions) == 12
+    for point, cond in zip(values, conditions, strict=True):
+        assert cond == make_condition(beaver, heading=1.0, parameters={"mass": 2100.0}, **point)
+    # a value out of range is the error the point's own check gives
+    with pytest.raises(InputError) as swept:
+        sweep_conditions(beaver, {"speed": [45.0], "climb_angle": [0.0, 2.0]})
+    with pytest.raises(InputError) as single:
+        make_condition(beaver, speed=45.0, climb_angle=2.0)
+    assert str(swept.value) == str(single.value)
+    with pytest.raises(InputError, match="give one of turn_rate, bank"):
+        sweep_conditions(beaver, {"speed": [45.0], "bank": [0.1]}, turn_rate=0.1)
+
+
 def test_sweep_over_a_parameter_and_a_control(beaver):
     result = ocp.sweep(beaver, {"mass": [2000.0, 2300.0], "flaps": [0.0, math.radians(10)]}, speed=45.0)
     assert result.succeeded == 4

@@ -130,6 +130,13 @@ def _ranges(model):
     return cached(model, "envelope_ranges", build)
 
 
+def envelope_bounds(model) -> tuple[np.ndarray, np.ndarray, int]:
+    """(lower, upper, number of model outputs): the valid ranges of the states, controls and the
+    model's outputs in that order, with the slack :func:`envelope_violations` allows."""
+    _, _, _, _, lower, upper, n_outputs = _ranges(model)
+    return lower, upper, n_outputs
+
+
 def envelope_violations(
     model, x: np.ndarray, u: np.ndarray, p: np.ndarray, y: np.ndarray | None = None
 ) -> list[EnvelopeViolation]:

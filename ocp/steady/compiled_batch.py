@@ -15,13 +15,14 @@ from collections.abc import Iterator, Sequence
 import numpy as np
 
 from ocp.core.cache import cached
+from ocp.core.envelope import envelope_bounds
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_vector, covered_kind
 from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
 from ocp.steady.result import TrimPoint
-from ocp.steady.solver import Prepared, _trim_point, compiled_setup
+from ocp.steady.solver import Prepared, _trim_point, compiled_setups
 
 BLOCK = 32  # points per mapped call
 
@@ -52,14 +53,16 @@ def compiled_block(model: Model, conditions: Sequence) -> Iterator[tuple[TrimPoi
         yield (None, True) if solved is None else (assemble(model, cond, *solved), True)
 
 
-def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, residuals, outputs):
+def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, residuals, outputs, outside=None):
     """The judged TrimPoint of one solved point (None when the judgement fails: the Python path
-    then explains)."""
+    then explains); ``outside``: its envelope violations, when found for the block."""
     problem, lbx, ubx, p, pars = setup
     prepared = Prepared(cond, problem, z, p, pars, lbx, ubx, False)
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}
     try:
-        point = _trim_point(model, prepared, z, stats, elapsed, "newton", (kind, fast), residuals, outputs)
+        point = _trim_point(
+            model, prepared, z, stats, elapsed, "newton", (kind, fast), residuals, outputs, outside
+        )
     except TrimError:
         return None
     point.compiled = True
@@ -69,15 +72,11 @@ def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, resi
 def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> list[tuple | None]:
     start = time.perf_counter()
     n = len(conditions)
-    setups = [compiled_setup(model, kind, cond) for cond in conditions]
-    problem = setups[0][0]
+    padded = list(conditions) + [conditions[-1]] * (BLOCK - n)
+    problem, LB, UB, P = compiled_setups(model, kind, padded)
     scale = problem.scale
-    pad = BLOCK - n
-    C = np.column_stack([condition_vector(c) for c in conditions] + [condition_vector(conditions[-1])] * pad)
-    P = np.column_stack([s[3] for s in setups] + [setups[-1][3]] * pad)
+    C = np.column_stack([condition_vector(c) for c in padded])
     PARS = np.vstack([P, np.ones((1, BLOCK))])
-    LB = np.column_stack([s[1] for s in setups] + [setups[-1][1]] * pad)
-    UB = np.column_stack([s[2] for s in setups] + [setups[-1][2]] * pad)
     free = LB[:, 0] != UB[:, 0]
     guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind))
     step = _mapped(fast, f"step_{kind}", lambda: fast.external("step", kind))
@@ -122,10 +121,29 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     nx, nu = problem.nx, problem.nu
     outputs = _mapped(fast, "outputs", lambda: fast.external("outputs"))
     Y = outputs(Zsi[:nx], Zsi[nx : nx + nu], P)[0].reshape(-1, BLOCK, order="F").copy()
+    outside = _envelope(model, Zsi[: nx + nu, :n], Y[:, :n], P[:, :n], converged[:n])
     elapsed = (time.perf_counter() - start) / n
     return [
-        (kind, fast, setups[b], Zsi[:, b].copy(), int(iterations[b]), elapsed, R[:, b].copy(), Y[:, b].copy())
+        (kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Zsi[:, b].copy(), int(iterations[b]),
+         elapsed, R[:, b].copy(), Y[:, b].copy(), outside[b])
         if converged[b]
         else None
         for b in range(n)
-    ]
+    ]  # fmt: skip
+
+
+def _envelope(model: Model, XU, Y, P, wanted) -> list:
+    """Each wanted point's envelope violations (None for the others): one test for the block, the
+    messages only for the points outside (as :meth:`~ocp.core.model.Model.envelope_violations`
+    gives them)."""
+    lower, upper, n_outputs = envelope_bounds(model)
+    values = np.vstack([XU, Y[:n_outputs]])
+    with np.errstate(invalid="ignore"):
+        inside = np.all(np.isfinite(values) & (values >= lower[:, None]) & (values <= upper[:, None]), axis=0)
+    nx = len(model.states)
+    return [
+        None if not wanted[b]
+        else [] if inside[b]
+        else model.envelope_violations(XU[:nx, b], XU[nx:, b], P[:, b], Y[:, b])
+        for b in range(values.shape[1])
+    ]  # fmt: skip

@@ -229,14 +229,28 @@ SOLVED = ("Solve_Succeeded", "Newton_Converged")
 
 def compiled_setup(model: Model, kind: str, cond: TrimCondition):
     """(NLP, lbx, ubx, p, NLP parameters) of a condition of a compiled kind (SI)."""
+    problem, LB, UB, P = compiled_setups(model, kind, [cond])
+    return problem, LB[:, 0], UB[:, 0], P[:, 0], np.concatenate([P[:, 0], (1.0,)])
+
+
+def compiled_setups(model: Model, kind: str, conditions) -> tuple:
+    """(NLP, lbx, ubx, p) of conditions of a compiled kind, one column each (SI)."""
     problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
                                       per_thread=True)  # fmt: skip
-    lbx, ubx = lbx.copy(), ubx.copy()
-    for index, value in zip(given, (cond.speed, cond.altitude, cond.heading, cond.climb_angle, cond.turn_rate),
-                            strict=False):  # fmt: skip
-        lbx[index] = ubx[index] = value
-    p = model.parameter_array(dict(cond.parameters))
-    return problem, lbx, ubx, p, np.concatenate([p, (1.0,)])
+    n = len(conditions)
+    LB, UB = np.repeat(lbx[:, None], n, axis=1), np.repeat(ubx[:, None], n, axis=1)
+    values = [(c.speed, c.altitude, c.heading, c.climb_angle, c.turn_rate) for c in conditions]
+    for k, index in enumerate(given):
+        LB[index] = UB[index] = [v[k] for v in values]
+    arrays = cached(model, "parameter_arrays", dict, per_thread=True)  # conditions mostly share theirs
+    P = np.empty((len(model.parameters), n))
+    for b, cond in enumerate(conditions):
+        key = tuple(cond.parameters)
+        p = arrays.get(key)
+        if p is None:
+            p = arrays[key] = model.parameter_array(dict(cond.parameters))
+        P[:, b] = p
+    return problem, LB, UB, P
 
 
 def _template(model: Model, kind: str):
@@ -285,11 +299,21 @@ def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | Non
 
 
 def _trim_point(
-    model, prepared: Prepared, z, stats, elapsed, method, compiled=None, residual_values=None, y_values=None
+    model,
+    prepared: Prepared,
+    z,
+    stats,
+    elapsed,
+    method,
+    compiled=None,
+    residual_values=None,
+    y_values=None,
+    outside=None,
 ) -> TrimPoint:
     """The TrimPoint of the answer ``z`` (SI), judged: its steady residuals evaluated with CasADi,
     its outputs too (or with ``compiled`` = (kind, CompiledTrim), the same expressions compiled
-    and checked against CasADi when built)."""
+    and checked against CasADi when built). ``outside``: the point's envelope violations when the
+    caller found them for a block of points."""  # fmt: skip
     cond, problem, p, pars = prepared.cond, prepared.problem, prepared.p, prepared.pars
     lbx, ubx = prepared.lbx, prepared.ubx
     nx, nu = problem.nx, problem.nu
@@ -326,7 +350,8 @@ def _trim_point(
         iterations=int(stats.get("iter_count", -1)), solve_time_s=elapsed,
         state=model.states.to_dict(x), controls=model.controls.to_dict(u),
         parameters=model.parameters.to_dict(p), outputs=y, residuals=residuals, max_residual=max_residual,
-        outside_envelope=model.envelope_violations(x, u, p, y_values) if finite else [], units=units,
+        outside_envelope=(outside if outside is not None else model.envelope_violations(x, u, p, y_values))
+        if finite else [], units=units,
         method=method, _model=model,
     )  # fmt: skip
     if singular is not None:

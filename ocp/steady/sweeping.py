@@ -15,6 +15,7 @@ before anything is solved. Ctrl-C stops a sweep at once and keeps what it finish
 from __future__ import annotations
 
 import csv
+import dataclasses
 import itertools
 import math
 import os
@@ -296,13 +297,28 @@ def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condit
     size = math.prod(len(v) for v in grid.values())
     check_count(size, MAX_SWEEP_POINTS, "sweep: grid points", "MAX_SWEEP_POINTS")
     grid_values = _grid_points(grid)
-    conditions = []
-    for values in grid_values:
+
+    def checked(values):
         cond, params, fix = _split(model, values, condition)
         speed = cond.pop("speed", None)
         if speed is None:
             raise InputError("sweep: give a speed, as a grid variable or a fixed condition")
-        conditions.append(make_condition(model, speed=speed, parameters=params, fix=fix, **cond))
+        return make_condition(model, speed=speed, parameters=params, fix=fix, **cond)
+
+    if not all(name in CONDITION_UNITS for name in grid):  # parameters or controls vary
+        return grid, grid_values, [checked(values) for values in grid_values]
+    # Only condition values vary, and a condition's checks see one value at a time (ranges) or
+    # which values are given (the same at every point): each grid value is checked once, beside the
+    # first point's others, and every point is the first one with its own values.
+    first = checked(grid_values[0])
+    checked_values = {
+        name: {v: getattr(checked({**grid_values[0], name: v}), name) for v in values}
+        for name, values in grid.items()
+    }
+    conditions = [
+        dataclasses.replace(first, **{name: checked_values[name][v] for name, v in values.items()})
+        for values in grid_values
+    ]
     return grid, grid_values, conditions
 
 
