@@ -118,3 +118,39 @@ def test_the_report_says_it_was_compiled(compiled_on):
     point = ocp.trim(ocp.load_model("beaver"), 45.0)
     assert "(newton, compiled)" in point.report() and 1 <= point.iterations <= 20
     assert point.to_dict()["compiled"] is True
+
+
+def test_ipopt_runs_on_its_compiled_derivatives_with_the_same_answers(compiled_on):
+    from ocp.steady.condition import make_condition
+    from ocp.steady.solver import _ipopt_solver, prepare
+
+    model = ocp.load_model("f16")
+    ocp.trim(model, 150.0)  # the library is there
+    prepared = prepare(model, make_condition(model, speed=150.0, altitude=1000.0))
+    assert _ipopt_solver(model, prepared) is not prepared.problem.solver  # the compiled derivatives
+    fast = ocp.trim(model, 150.0, altitude=1000.0, method="ipopt")
+    # infeasible at the throttle's limit: IPOPT decides, with the same diagnosis
+    with pytest.raises(ocp.TrimError) as fast_failure:
+        ocp.trim(model, 120.0, climb_angle=math.radians(15), altitude=9714.3)
+    compiled_on.setenv("OCP_COMPILED_TRIM", "0")
+    assert _ipopt_solver(model, prepared) is prepared.problem.solver
+    slow = ocp.trim(model, 150.0, altitude=1000.0, method="ipopt")
+    with pytest.raises(ocp.TrimError) as slow_failure:
+        ocp.trim(model, 120.0, climb_angle=math.radians(15), altitude=9714.3)
+    assert fast.method == slow.method == "ipopt" and fast.iterations == slow.iterations
+    scale = np.concatenate([model.states.nominal, model.controls.nominal])
+    assert np.max(np.abs(_vector(fast, model) - _vector(slow, model)) / scale) <= 1e-9
+    assert fast_failure.value.trim_point.status == slow_failure.value.trim_point.status
+    assert "throttle at its upper limit" in str(fast_failure.value)
+    assert str(fast_failure.value) == str(slow_failure.value)
+
+
+def test_before_it_is_built_a_trim_does_not_look_for_it_again(monkeypatch, tmp_path):
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("OCP_COMPILED_TRIM", raising=False)
+    calls = []
+    real = compiled_trim.library_path
+    monkeypatch.setattr(compiled_trim, "library_path", lambda model: calls.append(1) or real(model))
+    model = ocp.load_model("beaver")
+    assert not any(ocp.trim(model, 45.0 + k).compiled for k in range(5))  # not built yet
+    assert len(calls) == 1  # its fingerprint reads the package's sources: once per model

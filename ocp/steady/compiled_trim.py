@@ -1,8 +1,10 @@
 """The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
-Newton step of the trim NLP (residuals, exact Jacobian, QR solve) and the model's outputs, built
-as C once per model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same
-damped Newton iterations (:func:`ocp.steady.newton.newton_steps`) on compiled functions instead of
-CasADi's virtual machine.
+Newton step of the trim NLP (residuals, exact Jacobian, QR solve), the NLP's IPOPT derivatives
+(gradient, constraint Jacobian, Lagrangian Hessian) and the model's outputs, built as C once per
+model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same damped Newton
+iterations (:func:`ocp.steady.newton.newton_steps`) on compiled functions instead of CasADi's
+virtual machine, and IPOPT, where a covered condition needs it, the same iterations on compiled
+derivatives.
 
 What it covers: level, climbing and turning flight at a given climb angle (``speed``,
 ``altitude``, ``climb_angle``, ``turn_rate`` or none, ``heading``, any ``parameters``), with the
@@ -38,7 +40,10 @@ from ocp.core.errors import CodegenError, ModelError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.condition import TrimCondition
-from ocp.steady.symbolic_trim import guess_function, square_problem, step_function
+from ocp.steady.problem import IPOPT_OPTIONS
+from ocp.steady.symbolic_trim import guess_function, nlp_derivative_functions, square_problem, step_function
+
+NLP_DERIVATIVES = ("grad_f", "jac_g", "hess_l")  # the IPOPT derivatives compiled per kind
 
 KINDS = ("coordinated", "straight")
 REPEATS_BEFORE_BUILD = 200
@@ -72,10 +77,11 @@ def condition_vector(cond: TrimCondition) -> np.ndarray:
 
 
 class CompiledTrim:
-    """The loaded library: per kind the physics guess ``guess(kind, condition, p) -> z0`` (SI) and
+    """The loaded library: per kind the physics guess ``guess(kind, condition, p) -> z0`` (SI),
     the Newton step ``step[kind](z_scaled, pars) -> (norm, dz)`` (:func:`ocp.steady.newton.
-    newton_steps` reads its buffers at once), and the model's ``outputs(x, u, p)``, each compiled
-    from the same expressions as the Python path's functions."""
+    newton_steps` reads its buffers at once) and the IPOPT solver of the kind's NLP with compiled
+    derivatives (:meth:`ipopt`), and the model's ``outputs(x, u, p)``, each compiled from the same
+    expressions as the Python path's functions."""
 
     def __init__(self, library: Path, names: dict[str, str], outputs: str):
         self.library = library
@@ -85,6 +91,19 @@ class CompiledTrim:
         self._guess = {kind: load(f"{name}_guess") for kind, name in names.items()}
         self.step = {kind: load(f"{name}_step") for kind, name in names.items()}
         self._outputs = load(outputs)
+
+    def ipopt(self, kind: str, problem) -> ca.Function:
+        """The IPOPT solver of ``problem`` (the kind's trim NLP) with its gradient, constraint
+        Jacobian and Lagrangian Hessian from the library (built once per thread)."""
+        solvers = self.__dict__.setdefault("_ipopt", {})
+        if kind not in solvers:
+            name = self._names[kind]
+            derivatives = {
+                option: ca.external(f"{name}_nlp_{role}", str(self.library))
+                for option, role in zip(("grad_f", "jac_g", "hess_lag"), NLP_DERIVATIVES, strict=True)
+            }
+            solvers[kind] = ca.nlpsol("trim", "ipopt", problem._nlp, {**IPOPT_OPTIONS, **derivatives})
+        return solvers[kind]
 
     def kinds(self) -> tuple[str, ...]:
         return tuple(self._guess)
@@ -116,7 +135,7 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
     state["uses"] = state.get("uses", 0) + 1
     library = state.get("library")
     if library is None:
-        path = library_path(model)
+        path = _path(model, state)
         if path is None:
             state["failed"] = True
             return None
@@ -136,6 +155,35 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
         return None
     state[threading.get_ident()] = loaded  # each thread its own buffers
     return loaded if kind in loaded.kinds() else None
+
+
+def available_trim(model: Model, kind: str) -> CompiledTrim | None:
+    """The model's compiled trim (per thread) if it offers ``kind`` and is loaded or in the cache
+    on disk; never built here, and not counted as a use."""
+    if os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower() in ("0", "off", "no", "false"):
+        return None
+    state = cached(model, "compiled_trim_state", dict)
+    loaded = state.get(threading.get_ident())
+    if loaded is None:
+        if state.get("failed"):
+            return None
+        library = state.get("library") or _path(model, state)
+        if library is None or not library.exists():
+            return None
+        try:
+            loaded = _load(model, library)
+        except (RuntimeError, OSError):
+            return None
+        state["library"] = library
+        state[threading.get_ident()] = loaded
+    return loaded if kind in loaded.kinds() else None
+
+
+def _path(model: Model, state: dict) -> Path | None:
+    """:func:`library_path`, found once per model (its fingerprint reads the package's sources)."""
+    if "path" not in state:
+        state["path"] = library_path(model)
+    return state["path"]
 
 
 def prepare_for_many(model: Model, count: int) -> None:
@@ -245,8 +293,10 @@ def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function,
             continue
         guess = guess_function(model, f"{name}_guess", straight)
         step = step_function(model, f"{name}_step", straight)
-        functions += [guess, step]
+        derivatives = nlp_derivative_functions(model, name, straight)
+        functions += [guess, step, *derivatives]
         pairs += [(guess, guess), (step, step)]
+        pairs += [(f, f) for f in derivatives]  # the compiled against CasADi's own evaluation
     outputs = _renamed(model.output_function, _outputs_name(model))
     functions.append(outputs)
     pairs.append((outputs, model.output_function))
@@ -275,14 +325,18 @@ def _check(library: Path, pairs, model: Model) -> None:
             if name.endswith("_guess"):
                 args = [condition, p]
                 guesses[name[: -len("_guess")]] = (reference, condition)
-            elif name.endswith("_step"):
-                guess, _ = guesses[name[: -len("_step")]]
+            elif name.endswith("_step") or "_nlp_" in name:
+                prefix = name[: -len("_step")] if name.endswith("_step") else name.split("_nlp_")[0]
+                guess, _ = guesses[prefix]
                 z0 = np.asarray(guess(condition, p)).ravel()
                 scale = np.maximum(np.abs(z0), 1e-3)
                 args = [
-                    (z0 + 1e-3 * scale * rng.uniform(-1.0, 1.0, z0.size)) / _scale_of(model, name),
+                    (z0 + 1e-3 * scale * rng.uniform(-1.0, 1.0, z0.size))
+                    / _scale_of(model, prefix + "_step"),
                     np.append(p, 1.0),
                 ]
+                if name.endswith("_nlp_hess_l"):  # multipliers of the objective and the constraints
+                    args += [rng.uniform(0.5, 1.5), rng.uniform(-1.0, 1.0, reference.size1_in(3))]
             else:
                 args = [model.states.defaults + 0.05 * noise[5], model.controls.defaults + 0.05 * noise[6], p]
             try:

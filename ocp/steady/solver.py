@@ -18,12 +18,13 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
-from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
+from ocp.steady.compiled_trim import available_trim, compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
 from ocp.steady.newton import newton_solve, newton_steps
 from ocp.steady.problem import RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 from ocp.steady.result import TrimPoint
+from ocp.steady.symbolic_trim import square_problem
 
 #: largest scaled residual at the starting point that IPOPT is given: beyond it the squares IPOPT
 #: forms overflow (its step computation can then loop without end), so the trim fails at once
@@ -213,18 +214,30 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
             }
             return _trim_point(model, prepared, zs * prepared.problem.scale, stats, elapsed, "newton")
     problem = prepared.problem
+    solver = _ipopt_solver(model, prepared)
     start = time.perf_counter()
-    sol = problem.solver(
+    sol = solver(
         x0=prepared.z0 / problem.scale, lbx=prepared.lbs, ubx=prepared.ubs, lbg=0, ubg=0, p=prepared.pars
     )
     elapsed = time.perf_counter() - start
     interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
-    stats = problem.solver.stats()
+    stats = solver.stats()
     z = np.asarray(sol["x"]).reshape(-1) * problem.scale
     return _trim_point(model, prepared, z, stats, elapsed, "ipopt")
 
 
 SOLVED = ("Solve_Succeeded", "Newton_Converged")
+
+
+def _ipopt_solver(model: Model, prepared: Prepared):
+    """The IPOPT solver of a prepared condition: for a kind the compiled trim covers (when its
+    library is loaded or cached), the same NLP with the library's compiled derivatives; else the
+    NLP's own (CasADi's virtual machine)."""
+    kind = covered_kind(model, prepared.cond)
+    fast = available_trim(model, kind) if kind is not None else None
+    if fast is not None and square_problem(model, kind == "straight")[0] is prepared.problem:
+        return fast.ipopt(kind, prepared.problem)
+    return prepared.problem.solver
 
 
 def compiled_setup(model: Model, kind: str, cond: TrimCondition):

@@ -144,6 +144,23 @@ def guess_function(model: Model, name: str, straight: bool = False) -> ca.Functi
     return ca.Function(name, [c, p], [z0], ["condition", "p"], ["z0"], {"cse": True})
 
 
+def nlp_derivative_functions(model: Model, name: str, straight: bool = False) -> list[ca.Function]:
+    """The IPOPT derivatives of the kind's trim NLP, as ``nlpsol`` takes them (options
+    ``grad_f``, ``jac_g``, ``hess_lag``): ``name_nlp_grad_f(x, p) -> (f, grad f)``,
+    ``name_nlp_jac_g(x, p) -> (g, jac g)``, ``name_nlp_hess_l(x, p, lam_f, lam_g) -> triu(hess L)``
+    (scaled variables, as :class:`ocp.steady.problem.TrimProblem` states the NLP)."""
+    nlp = square_problem(model, straight)[0]._nlp
+    x, p, f, g = nlp["x"], nlp["p"], ca.SX(nlp["f"]), nlp["g"]
+    lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", g.numel())
+    lagrangian = lam_f * f + ca.dot(lam_g, g)
+    return [
+        ca.Function(f"{name}_nlp_grad_f", [x, p], [f, ca.densify(ca.gradient(f, x))], {"cse": True}),
+        ca.Function(f"{name}_nlp_jac_g", [x, p], [g, ca.jacobian(g, x)], {"cse": True}),
+        ca.Function(f"{name}_nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lagrangian, x)[0])],
+                    {"cse": True}),
+    ]  # fmt: skip
+
+
 def _fixed_values(z_fixed, q, c):
     """The fixed entries as expressions of the rootfinder's parameter vector ``q`` (condition first)."""
     return [ca.substitute(v, c, q[: c.numel()]) if isinstance(v, ca.SX) else v for v in z_fixed]
