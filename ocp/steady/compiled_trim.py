@@ -367,13 +367,29 @@ def _build(model: Model, path: Path) -> None:
     functions, pairs = _functions(model)
     if len(functions) == 1:
         raise ModelError(f"model '{model.name}' has no square trim to compile")
+    # the Newton path's functions at -O1; IPOPT's derivatives, large and called less often, at -O0
+    # (a quarter of the build time, and still about four times faster than the virtual machine)
+    units = {
+        "trim": ([f for f in functions if "_nlp_" not in f.name()], "-O1"),
+        "nlp": ([f for f in functions if "_nlp_" in f.name()], "-O0"),
+    }
     with _LOCK, tempfile.TemporaryDirectory(prefix="ocp-trim-") as work:
-        cg = ca.CodeGenerator("trim.c", {"with_header": False, "with_mem": False, "casadi_real": "double"})
-        for f in functions:
-            cg.add(f)
-        cg.generate(work + os.sep)
+        objects = []
+        for unit, (members, level) in units.items():
+            if not members:
+                continue
+            cg = ca.CodeGenerator(
+                f"{unit}.c", {"with_header": False, "with_mem": False, "casadi_real": "double"}
+            )
+            for f in members:
+                cg.add(f)
+            cg.generate(work + os.sep)
+            obj = Path(work) / f"{unit}.o"
+            command = [*compiler, level, "-fPIC", "-c", "-o", str(obj), str(Path(work) / f"{unit}.c")]
+            run_compiler(command, Path(work), obj, f"the trim solver of {model.name}")
+            objects.append(str(obj))
         built = Path(work) / "trim.so"
-        command = [*compiler, "-O1", "-fPIC", "-shared", "-o", str(built), str(Path(work) / "trim.c"), "-lm"]
+        command = [*compiler, "-shared", "-o", str(built), *objects, "-lm"]
         run_compiler(command, Path(work), built, f"the trim solver of {model.name}")
         _check(built, pairs, model)
         staged = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}")
