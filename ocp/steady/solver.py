@@ -235,7 +235,11 @@ def _ipopt_solver(model: Model, prepared: Prepared):
     NLP's own (CasADi's virtual machine)."""
     kind = covered_kind(model, prepared.cond)
     fast = available_trim(model, kind) if kind is not None else None
-    if fast is not None and square_problem(model, kind == "straight")[0] is prepared.problem:
+    if fast is None:
+        return prepared.problem.solver
+    kind_problem = cached(model, ("square_problem", kind), lambda: square_problem(model, kind == "straight")[0],
+                          per_thread=True)  # fmt: skip
+    if kind_problem is prepared.problem:
         return fast.ipopt(kind, prepared.problem)
     return prepared.problem.solver
 
