@@ -142,6 +142,7 @@ def test_generated_c_matches_casadi(c172x, cruise, tmp_path, monkeypatch):
     with the CasADi function at random points around the trim."""
     monkeypatch.setenv("CFLAGS", "-O1")
     result = ocp.codegen("jsbsim:c172x", tmp_path / "c172x", compile=True)
+    assert result.c_name == "jsbsim_c172x"  # named after the aircraft: two can be linked together
     compiled = ocp.load_compiled(result.library)
     assert compiled.state_names == c172x.state_names
     rng = np.random.default_rng(3)
