@@ -589,7 +589,9 @@ def _finish(proc: subprocess.Popen, seen: bytes, timeout: float = 30.0) -> tuple
     ids=["serial-sigint", "serial-sigterm", "processes-sigint", "threads-sigint"],
 )
 def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extra, signum):
-    proc = _start(["sweep", "beaver", "--speed", "36:54:200", "--csv", "out.csv", "--json", *extra], tmp_path)
+    # 900 points (below the 1000 that build the compiled trim): a second or more, so the signal,
+    # sent once the first 32 are done, comes while the sweep runs
+    proc = _start(["sweep", "beaver", "--speed", "36:54:900", "--csv", "out.csv", "--json", *extra], tmp_path)
     seen = _wait_for(proc, b" trims")  # progress on stderr: at least one point is done
     proc.send_signal(signum)
     sent = time.monotonic()
@@ -599,7 +601,7 @@ def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extr
     assert "Traceback" not in err and "ocp: interrupted" in err
     data = parse_json(out.decode())
     assert data["complete"] is False and data["interrupted"] is True
-    assert 1 <= data["points"] < 200 and data["planned_points"] == 200
+    assert 1 <= data["points"] < 900 and data["planned_points"] == 900
     rows = (tmp_path / "out.csv").read_text().splitlines()
     assert rows[0].startswith("speed,success")
     assert len(rows) - 1 == data["points"] >= 1
@@ -771,3 +773,23 @@ def test_a_sweep_result_is_strict_json():
     result = ocp.sweep("beaver", grid={"speed": [45.0]})
     data = parse_json(json_text(result.to_dict()))
     assert data["complete"] is True and data["interrupted"] is False
+
+
+def test_a_signal_while_a_sweep_writes_its_outputs_waits_until_they_are_whole(tmp_path, capsys, monkeypatch):
+    from ocp.cli.app import main
+    from ocp.steady.sweeping import SweepResult
+
+    write_csv = SweepResult.to_csv
+
+    def signalled_while_writing(self, path):
+        os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C just as the sweep has finished
+        return write_csv(self, path)
+
+    monkeypatch.setattr(SweepResult, "to_csv", signalled_while_writing)
+    csv_path = tmp_path / "out.csv"
+    code = main(["sweep", "beaver", "--speed", "40,45", "--csv", str(csv_path), "--json", "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 130 and "ocp: interrupted" in err
+    data = parse_json(out)  # the whole JSON, then the interrupt
+    assert data["complete"] is True and data["points"] == 2
+    assert len(csv_path.read_text().splitlines()) == 3

@@ -13,6 +13,7 @@ import time
 from ocp.cli.common import print_json, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag
+from ocp.core import interrupts
 from ocp.core.errors import InputError, shorten
 
 EXECUTORS = ("process", "thread", "dask")
@@ -158,17 +159,18 @@ def run(args) -> int:
     if progress:
         progress.finish()
     written = []
-    if result.points:
-        for label, path, write in (("csv", csv_path, result.to_csv), ("plot", plot_path, result.plot)):
-            if path:
-                write(path)
-                written.append((label, path))
-    if args.json:
-        print_json(result.to_dict())
-    else:
-        print(result.report())
-        for label, path in written:
-            print(f"{label}: {path}")
+    with interrupts.deferred():  # a signal now waits until the outputs are whole
+        if result.points:
+            for label, path, write in (("csv", csv_path, result.to_csv), ("plot", plot_path, result.plot)):
+                if path:
+                    write(path)
+                    written.append((label, path))
+        if args.json:
+            print_json(result.to_dict())
+        else:
+            print(result.report())
+            for label, path in written:
+                print(f"{label}: {path}")
     if interrupted is not None:
         kept = f"kept the {len(result.points)} of {result.planned} points finished"
         files = ", ".join(str(path) for _, path in written)

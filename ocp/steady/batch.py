@@ -56,11 +56,11 @@ def _block(model: Model, conditions, out: list) -> None:
     trim covers and solves one by one (appended as they finish while no point before them waits),
     the others by batched Newton, then IPOPT."""
     held: list = []  # after the first condition the compiled trim leaves: points in order, None to solve
-    for cond, (point, tried) in zip(conditions, compiled_block(model, conditions), strict=True):
+    for cond, (point, start) in zip(conditions, compiled_block(model, conditions), strict=True):
         if point is not None and not held:
             out.append(point)
         else:
-            held.append((cond, point, tried))
+            held.append((cond, point, start))
     if not held:
         return
     position = 0
@@ -74,18 +74,19 @@ def _block(model: Model, conditions, out: list) -> None:
             if point is None:
                 break
 
-    _python_block(model, [(cond, tried) for cond, point, tried in held if point is None], emit)
+    _python_block(model, [(cond, start) for cond, point, start in held if point is None], emit)
     out.extend(point for _, point, _ in held[position:])
 
 
 def _python_block(model: Model, conditions, emit) -> None:
-    """Batched Newton, then IPOPT, for ``conditions`` = [(condition, whether the compiled Newton ran
-    on it)]: IPOPT at once for those, as a single trim does; ``emit(point)`` for each, in order."""
-    prepared = [prepare(model, cond) for cond, _ in conditions]
+    """Batched Newton, then IPOPT, for ``conditions`` = [(condition, the physics guess the compiled
+    Newton started from, or None where it did not run)]: IPOPT at once from that guess where it
+    ran, as a single trim does; ``emit(point)`` for each, in order."""
+    prepared = [prepare(model, cond, start=start) for cond, start in conditions]
     newton: list = [None] * len(prepared)
     groups: dict = {}
-    for k, (pr, (_, tried)) in enumerate(zip(prepared, conditions, strict=True)):
-        if not pr.invalid and pr.square and not tried:
+    for k, (pr, (_, start)) in enumerate(zip(prepared, conditions, strict=True)):
+        if not pr.invalid and pr.square and start is None:
             groups.setdefault((id(pr.problem), pr.free.tobytes()), []).append(k)
     for members in groups.values():
         for k, result in zip(members, _newton_block([prepared[k] for k in members]), strict=True):

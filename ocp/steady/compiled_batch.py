@@ -34,9 +34,12 @@ def _mapped(owner, key: str, function) -> BufferedFunction:
     )
 
 
-def compiled_block(model: Model, conditions: Sequence) -> Iterator[tuple[TrimPoint | None, bool]]:
+def compiled_block(
+    model: Model, conditions: Sequence
+) -> Iterator[tuple[TrimPoint | None, np.ndarray | None]]:
     """For each condition in order (at most BLOCK of them): (its TrimPoint by the compiled path or
-    None, whether the compiled Newton ran), as :func:`ocp.steady.solver.compiled_attempt`."""
+    None, the physics guess the compiled Newton started from or None where it did not run), as
+    :func:`ocp.steady.solver.compiled_attempt`."""
     kinds = [covered_kind(model, cond) for cond in conditions]
     results: dict[int, tuple] = {}
     for kind in set(kinds) - {None}:
@@ -47,10 +50,10 @@ def compiled_block(model: Model, conditions: Sequence) -> Iterator[tuple[TrimPoi
         results.update(zip(members, _solve(model, kind, fast, [conditions[k] for k in members]), strict=True))
     for k, cond in enumerate(conditions):
         if k not in results:
-            yield None, False
+            yield None, None
             continue
-        solved = results[k]
-        yield (None, True) if solved is None else (assemble(model, cond, *solved), True)
+        solved, start = results[k]
+        yield (None, start) if solved is None else (assemble(model, cond, *solved), start)
 
 
 def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, residuals, outputs, outside=None):
@@ -80,7 +83,8 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     free = LB[:, 0] != UB[:, 0]
     guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind))
     step = _mapped(fast, f"step_{kind}", lambda: fast.external("step", kind))
-    Z = np.clip(guess(C, P)[0].reshape(-1, BLOCK, order="F"), LB, UB) / scale[:, None]
+    starts = np.clip(guess(C, P)[0].reshape(-1, BLOCK, order="F"), LB, UB)
+    Z = starts / scale[:, None]
 
     def evaluate(Zk):
         norm, dz = step(Zk, PARS)
@@ -124,10 +128,9 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     outside = _envelope(model, Zsi[: nx + nu, :n], Y[:, :n], P[:, :n], converged[:n])
     elapsed = (time.perf_counter() - start) / n
     return [
-        (kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Zsi[:, b].copy(), int(iterations[b]),
-         elapsed, R[:, b].copy(), Y[:, b].copy(), outside[b])
-        if converged[b]
-        else None
+        ((kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Zsi[:, b].copy(), int(iterations[b]),
+          elapsed, R[:, b].copy(), Y[:, b].copy(), outside[b])
+         if converged[b] else None, starts[:, b].copy())
         for b in range(n)
     ]  # fmt: skip
 

@@ -85,12 +85,15 @@ def solve_condition(
 ) -> TrimPoint:
     """Solve a validated :class:`TrimCondition` (optionally warm-started from ``guess``) by Newton
     (square systems) or IPOPT; see :func:`trim` for ``method``."""
-    tried = False  # the compiled Newton ran and did not trim it: the same Newton would not either
+    # where the compiled Newton ran and did not trim it, the same Newton would not either: IPOPT
+    # starts at once, from the physics guess the compiled Newton started from
+    start = None
     if method != "ipopt" and guess is None:
-        point, tried = compiled_attempt(model, cond)
+        point, start = compiled_attempt(model, cond)
         if point is not None:
             return point
-    prepared = prepare(model, cond, guess)
+    tried = start is not None
+    prepared = prepare(model, cond, guess, start)
     if prepared.invalid:
         return prepared.invalid_point(model)
     if method == "newton" and not prepared.square:
@@ -177,8 +180,12 @@ def _setup(model: Model, cond: TrimCondition):
     return fixed, climb_control if climb_control in free_controls else None, problem, p, lbx, ubx, pars
 
 
-def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -> Prepared:
-    """The NLP, start and bounds of a condition (see :class:`Prepared`)."""
+def prepare(
+    model: Model, cond: TrimCondition, guess: TrimPoint | None = None, start: np.ndarray | None = None
+) -> Prepared:
+    """The NLP, start and bounds of a condition (see :class:`Prepared`): from the warm start
+    ``guess``, else from ``start`` (the physics guess as the compiled trim computed it, SI), else
+    from the physics guess computed here."""
     fixed, climb_control, problem, p, lbx, ubx, pars = _setup(model, cond)
     nx, nu = len(model.states), len(model.controls)
     if guess is not None and guess.model == model.name:
@@ -192,6 +199,8 @@ def prepare(model: Model, cond: TrimCondition, guess: TrimPoint | None = None) -
         fixed_now = lbx == ubx  # the new condition's given values replace the guess's
         z_guess[fixed_now] = lbx[fixed_now]
         x0, u0, aux0 = z_guess[:nx], z_guess[nx : nx + nu], z_guess[nx + nu :]
+    elif start is not None:
+        x0, u0, aux0 = start[:nx], start[nx : nx + nu], start[nx + nu :]
     else:
         x0, u0, aux0 = initial_guess(model, cond, fixed, p, climb_control)
     z0 = np.clip(np.concatenate([x0, u0, aux0]), lbx, ubx)
@@ -284,8 +293,9 @@ def _template(model: Model, kind: str):
     return problem, lbx, ubx, given
 
 
-def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | None, bool]:
-    """(the trim by the compiled Newton, whether it ran): the TrimPoint when the compiled path
+def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | None, np.ndarray | None]:
+    """(the trim by the compiled Newton, the physics guess it started from (SI) or None where it
+    did not run): the TrimPoint when the compiled path
     (:mod:`ocp.steady.compiled_trim`) covers ``cond`` and its answer passes the same checks as any
     other (residuals evaluated here, with CasADi); else None, for the Python path, which diagnoses
     what the compiled Newton did not trim (with IPOPT at once when it ran: Newton's iterations from
@@ -293,7 +303,7 @@ def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | Non
     kind = covered_kind(model, cond)
     fast = compiled_trim(model, kind) if kind is not None else None
     if fast is None:
-        return None, False
+        return None, None
     problem, lbx, ubx, p, pars = compiled_setup(model, kind, cond)
     z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
     prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
@@ -302,17 +312,17 @@ def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | Non
             fast.step[kind], z0 / problem.scale, prepared.lbs, prepared.ubs, pars
         )
     except RuntimeError:  # the compiled step failed: the Python path decides
-        return None, True
+        return None, z0
     if not converged:
-        return None, True
+        return None, z0
     z = zs * problem.scale
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}
     try:
         point = _trim_point(model, prepared, z, stats, elapsed, "newton", (kind, fast))
     except TrimError:
-        return None, True
+        return None, z0
     point.compiled = True
-    return point, True
+    return point, z0
 
 
 def _trim_point(
