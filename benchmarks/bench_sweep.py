@@ -1,7 +1,9 @@
-"""Sweep timings: a 10,000-point F-16 envelope sweep (speed x altitude x climb angle), serially and
-on a process pool, and, interleaved in rounds on a 1,000-point slice of the same grid, the cost per
-point of the sweep (batched Newton), of single ``ocp.trim`` calls (Newton), and of the IPOPT NLP
-path; medians over the rounds, ratios to the IPOPT path measured in the same run.
+"""Sweep timings: a 10,000-point F-16 envelope sweep (speed x altitude x climb angle), serially in
+every round (each followed by a batch of JSBSim trims of its F-16, for the ratio to JSBSim trims of
+the same count) and once on a process pool, and, interleaved in rounds on a 1,000-point slice of
+the same grid, the cost per point of the sweep (batched Newton), of single ``ocp.trim`` calls
+(Newton), and of the IPOPT NLP path; medians over the rounds, ratios to the IPOPT path measured in
+the same run.
 
 Run: ``python benchmarks/bench_sweep.py [--rounds N] [--points N] [--json FILE]`` (default
 ``benchmarks/results/sweep.json``).
@@ -27,6 +29,8 @@ from _timing import interleaved_medians, print_table, write_record
 os.environ.setdefault("OCP_COMPILED_TRIM", "1")
 
 import ocp
+
+JSBSIM_BATCH = 200  # JSBSim trims timed after each round's serial sweep
 
 
 def grid(points: int) -> dict:
@@ -72,9 +76,20 @@ def main() -> None:
     cases.update(jsbsim)
     ocp.sweep(f16, {"speed": small["speed"][:3]})  # build what the sweep needs
     medians = interleaved_medians(cases, args.rounds)
-    start = time.perf_counter()
-    serial = ocp.sweep(f16, big)
-    serial_s = time.perf_counter() - start
+    # the whole serial sweep in every round, each followed by a batch of JSBSim trims, so that the
+    # two are measured under the same machine load; medians over the rounds
+    serial_times, jsbsim_times = [], []
+    jsbsim_trim = cases[next(iter(jsbsim))][0] if jsbsim else None
+    for _ in range(args.rounds):
+        start = time.perf_counter()
+        serial = ocp.sweep(f16, big)
+        serial_times.append(time.perf_counter() - start)
+        if jsbsim_trim is not None:
+            start = time.perf_counter()
+            for _ in range(JSBSIM_BATCH):
+                jsbsim_trim()
+            jsbsim_times.append((time.perf_counter() - start) / JSBSIM_BATCH)
+    serial_s = float(np.median(serial_times))
     with ProcessPoolExecutor(2) as pool:
         start = time.perf_counter()
         parallel = ocp.sweep(f16, big, executor=pool)
@@ -85,14 +100,14 @@ def main() -> None:
     )
     baseline = "IPOPT NLP one by one, per point"
     rows = [(name, medians[name], cases[name][2]) for name in cases]
-    rows.append((f"{total}-point sweep, serial (whole)", serial_s, f"{serial.succeeded} trimmed"))
+    rows.append((f"{total}-point sweep, serial (whole)", serial_s,
+                 f"{serial.succeeded} trimmed; median of {args.rounds}"))  # fmt: skip
     rows.append((f"{total}-point sweep, 2 processes (whole)", parallel_s, f"same answers: {same}"))
     extra = {}
     if jsbsim:
-        per_trim = medians[next(iter(jsbsim))]
-        rows.append(
-            (f"JSBSim f16 full trims x {total} (per-trim median x count)", per_trim * total, "same run")
-        )
+        per_trim = float(np.median(jsbsim_times))
+        rows.append((f"JSBSim f16 full trims x {total} (per-trim median x count)", per_trim * total,
+                     f"{JSBSIM_BATCH} trims after each serial sweep"))  # fmt: skip
         extra["ratio_serial_sweep_to_jsbsim_trims"] = serial_s / (per_trim * total)
     print_table(f"Sweeps, median of {args.rounds} interleaved rounds", rows, baseline=baseline)
     if extra:
