@@ -385,7 +385,8 @@ class Model(metaclass=_ModelMeta):
     def __getstate__(self) -> dict:
         # CasADi graphs and solvers are rebuilt on demand in the receiving process
         drop = {"_symbolic", "dynamics", "output_function", "dynamics_and_outputs", CACHE_ATTRIBUTE}
-        return {k: v for k, v in self.__dict__.items() if k not in drop}
+        # a snapshot first (one call): another thread may be adding a built Function meanwhile
+        return {k: v for k, v in dict(self.__dict__).items() if k not in drop}
 
     @property
     def label(self) -> str:
