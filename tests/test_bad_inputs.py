@@ -793,3 +793,21 @@ def test_a_signal_while_a_sweep_writes_its_outputs_waits_until_they_are_whole(tm
     data = parse_json(out)  # the whole JSON, then the interrupt
     assert data["complete"] is True and data["points"] == 2
     assert len(csv_path.read_text().splitlines()) == 3
+
+
+def test_a_second_signal_while_a_sweep_writes_its_outputs_stops_it_at_once(tmp_path, capsys, monkeypatch):
+    from ocp.cli.app import main
+    from ocp.steady.sweeping import SweepResult
+
+    def signalled_twice(self, path):
+        os.kill(os.getpid(), signal.SIGINT)  # held: the outputs would be finished
+        os.kill(os.getpid(), signal.SIGINT)  # pressed again: stop now
+        raise AssertionError("the second signal did not stop the write")
+
+    monkeypatch.setattr(SweepResult, "to_csv", signalled_twice)
+    code = main(
+        ["sweep", "beaver", "--speed", "40,45", "--csv", str(tmp_path / "out.csv"), "--json", "--quiet"]
+    )
+    out, err = capsys.readouterr()
+    assert code == 130 and "ocp: interrupted" in err and "Traceback" not in err
+    assert out == "" and not list(tmp_path.iterdir())  # nothing half-written

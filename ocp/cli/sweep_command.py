@@ -159,7 +159,9 @@ def run(args) -> int:
     if progress:
         progress.finish()
     written = []
-    with interrupts.deferred():  # a signal now waits until the outputs are whole
+    # a signal now waits until the outputs are whole (a second one, should stdout's reader not
+    # read, interrupts at once)
+    with interrupts.deferred(second_passes=True):
         if result.points:
             for label, path, write in (("csv", csv_path, result.to_csv), ("plot", plot_path, result.plot)):
                 if path:

@@ -86,18 +86,26 @@ def recording(signals: tuple[int, ...] = (signal.SIGINT,)) -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def deferred() -> Iterator[None]:
+def deferred(second_passes: bool = False) -> Iterator[None]:
     """Hold recorded signals during a short critical block (a rename pair, the final write of a
-    file) and raise the interrupt after it (main thread with :func:`recording` active only)."""
+    file) and raise the interrupt after it (main thread with :func:`recording` active only). With
+    ``second_passes``, for a block that may wait on others (a write to a pipe), a second signal
+    interrupts at once."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     held: list[int] = []
     replaced = {}
+
+    def hold(signum, frame):
+        if second_passes and held:
+            raise Interrupted(signum)
+        held.append(signum)
+
     for signum in (signal.SIGINT, signal.SIGTERM):
         if signal.getsignal(signum) is _handler:
             replaced[signum] = _handler
-            signal.signal(signum, lambda s, f: held.append(s))
+            signal.signal(signum, hold)
     try:
         yield
     finally:
