@@ -811,3 +811,22 @@ def test_a_second_signal_while_a_sweep_writes_its_outputs_stops_it_at_once(tmp_p
     out, err = capsys.readouterr()
     assert code == 130 and "ocp: interrupted" in err and "Traceback" not in err
     assert out == "" and not list(tmp_path.iterdir())  # nothing half-written
+
+
+def test_a_signal_while_a_command_prints_its_json_waits_until_it_is_whole(tmp_path, capsys, monkeypatch):
+    import io
+
+    from ocp.cli import common
+    from ocp.cli.app import main
+
+    class SignalledStdout(io.StringIO):
+        def write(self, text):
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C as the JSON goes out
+            half = len(text) // 2
+            return super().write(text[:half]) + super().write(text[half:])
+
+    stdout = SignalledStdout()
+    monkeypatch.setattr(common.sys, "stdout", stdout)
+    code = main(["trim", "beaver", "--speed", "45", "--json"])
+    assert code == 130
+    assert parse_json(stdout.getvalue())["success"] is True  # the whole JSON, then the interrupt

@@ -44,6 +44,11 @@ def writable_path(text: str | None, what: str) -> Path | None:
 
 def print_json(obj) -> None:
     """``obj`` as strict JSON on stdout (non-finite numbers become null, listed under
-    ``non_finite``)."""
-    sys.stdout.write(json_text(obj) + "\n")
-    sys.stdout.flush()
+    ``non_finite``), written whole: a signal meanwhile waits until it is (a second one, should
+    stdout's reader not read, interrupts at once)."""
+    from ocp.core import interrupts
+
+    text = json_text(obj) + "\n"
+    with interrupts.deferred(second_passes=True):
+        sys.stdout.write(text)
+        sys.stdout.flush()
