@@ -25,7 +25,6 @@ In TOML, a solve task takes ``actuators = { elevator = { time_constant = "0.0495
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -33,6 +32,7 @@ import casadi as ca
 from ocp.core.errors import InputError
 from ocp.core.model import Model
 from ocp.core.variables import Schema, Variable
+from ocp.maneuvers.options import positive_number
 
 
 @dataclass(frozen=True)
@@ -44,21 +44,9 @@ class Actuator:
     rate_limit: float | None = None
 
     def __post_init__(self):
-        if not _positive(self.time_constant):
-            raise InputError(
-                f"actuator time_constant must be a positive number of seconds, got {self.time_constant!r}"
-            )
-        if self.rate_limit is not None and not _positive(self.rate_limit):
-            raise InputError(
-                f"actuator rate_limit must be a positive number (unit per second), got {self.rate_limit!r}"
-            )
-
-
-def _positive(value) -> bool:
-    """A finite positive number (not a bool)."""
-    return (
-        not isinstance(value, bool) and isinstance(value, int | float) and math.isfinite(value) and value > 0
-    )
+        positive_number(self.time_constant, "actuator time_constant", "s")
+        if self.rate_limit is not None:
+            positive_number(self.rate_limit, "actuator rate_limit", "the control's unit per second")
 
 
 class _ActuatedPoint:

@@ -25,11 +25,14 @@ def _integer(value, what: str, lowest: int, highest: int | None = None) -> int:
     return int(value)
 
 
-def _positive(value, what: str) -> float:
+def positive_number(value, what: str, unit: str | None = None) -> float:
+    """``value`` as a float; InputError naming ``what`` (and its ``unit``) unless it is a finite
+    number above zero."""
+    of = f" ({unit})" if unit else ""
     if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise InputError(f"{what} must be a positive number, got {shorten(repr(value))}")
+        raise InputError(f"{what} must be a positive number{of}, got {shorten(repr(value))}")
     if not (math.isfinite(value) and value > 0):
-        raise InputError(f"{what} must be a positive finite number, got {value!r}")
+        raise InputError(f"{what} must be a positive finite number{of}, got {value!r}")
     return float(value)
 
 
@@ -63,7 +66,7 @@ def check_solve_options(
         check_tolerance(max_time, "max_time (s)")
     _flag(refine, "refine")
     _flag(continuation, "continuation")
-    _positive(tolerance, "tolerance")
+    positive_number(tolerance, "tolerance")
     _integer(max_refinements, "max_refinements", 0)
     _integer(max_degree, "max_degree", 1)
     _integer(max_intervals, "max_intervals", 1, MAX_INTERVALS_PER_PHASE)
@@ -73,7 +76,7 @@ def check_solve_options(
     if hessian not in HESSIANS:
         raise UnknownNameError("hessian option", shorten(hessian), list(HESSIANS))
     _integer(max_iterations, "max_iterations", 0)
-    _positive(solver_tolerance, "solver_tolerance")
+    positive_number(solver_tolerance, "solver_tolerance")
     if expand is not None:
         _flag(expand, "expand")
     if ipopt is not None and not isinstance(ipopt, Mapping):
