@@ -120,9 +120,10 @@ class CompiledTrim:
         return self._outputs(x, u, p)[0].copy()
 
 
-def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
+def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim | None:
     """The model's compiled trim (per thread) if it offers ``kind`` and may be used now: already in
-    the cache on disk, or built now when the model has been trimmed often enough in this process."""
+    the cache on disk, or built now when the model has been trimmed often enough in this process.
+    With ``build`` False: only if loaded or in the cache, and this call is not counted as a use."""
     mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
     if mode in ("0", "off", "no", "false"):
         return None
@@ -132,7 +133,8 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
         return loaded if kind in loaded.kinds() else None
     if state.get("failed"):
         return None
-    state["uses"] = state.get("uses", 0) + 1
+    if build:
+        state["uses"] = state.get("uses", 0) + 1
     library = state.get("library")
     if library is None:
         path = _path(model, state)
@@ -140,7 +142,7 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
             state["failed"] = True
             return None
         if not path.exists():
-            if mode != "1" and state["uses"] <= REPEATS_BEFORE_BUILD:
+            if not build or (mode != "1" and state["uses"] <= REPEATS_BEFORE_BUILD):
                 return None
             try:
                 _build(model, path)
@@ -154,28 +156,6 @@ def compiled_trim(model: Model, kind: str) -> CompiledTrim | None:
         state["failed"] = True
         return None
     state[threading.get_ident()] = loaded  # each thread its own buffers
-    return loaded if kind in loaded.kinds() else None
-
-
-def available_trim(model: Model, kind: str) -> CompiledTrim | None:
-    """The model's compiled trim (per thread) if it offers ``kind`` and is loaded or in the cache
-    on disk; never built here, and not counted as a use."""
-    if os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower() in ("0", "off", "no", "false"):
-        return None
-    state = cached(model, "compiled_trim_state", dict)
-    loaded = state.get(threading.get_ident())
-    if loaded is None:
-        if state.get("failed"):
-            return None
-        library = state.get("library") or _path(model, state)
-        if library is None or not library.exists():
-            return None
-        try:
-            loaded = _load(model, library)
-        except (RuntimeError, OSError):
-            return None
-        state["library"] = library
-        state[threading.get_ident()] = loaded
     return loaded if kind in loaded.kinds() else None
 
 

@@ -18,7 +18,7 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
-from ocp.steady.compiled_trim import available_trim, compiled_trim, condition_vector, covered_kind
+from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
 from ocp.steady.newton import newton_solve, newton_steps
@@ -243,7 +243,7 @@ def _ipopt_solver(model: Model, prepared: Prepared):
     library is loaded or cached), the same NLP with the library's compiled derivatives; else the
     NLP's own (CasADi's virtual machine)."""
     kind = covered_kind(model, prepared.cond)
-    fast = available_trim(model, kind) if kind is not None else None
+    fast = compiled_trim(model, kind, build=False) if kind is not None else None
     if fast is None:
         return prepared.problem.solver
     kind_problem = cached(model, ("square_problem", kind), lambda: square_problem(model, kind == "straight")[0],
