@@ -73,6 +73,15 @@ def build_functions(
     return out
 
 
+def reference_functions(
+    model: Model, c_name: str, functions: dict[str, ca.Function]
+) -> dict[str, ca.Function]:
+    """What a library compiled from ``functions`` (:func:`build_functions`) is checked against: the
+    model's own Functions, which an indexed generated form must reproduce; ``functions`` itself
+    when it was built from them."""
+    return build_functions(model, c_name, generated=False) if generated_form(model).indexed else functions
+
+
 def _input_symbol(sym, names: list[str], vector_name: str):
     if not names:
         return sym(0, 1)

@@ -65,7 +65,7 @@ from ocp.ccode.compiled import (
     load_compiled,
     max_scaled_error,
 )
-from ocp.ccode.functions import FILE_ORDER, build_functions, own_files, write_sources
+from ocp.ccode.functions import FILE_ORDER, build_functions, own_files, reference_functions, write_sources
 from ocp.ccode.manifest import manifest_dict
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.staging import Staging, check_out_dir, write_text
@@ -252,8 +252,7 @@ def codegen(
             center = (
                 (model.state_array(point["state"]), model.control_array(point["controls"])) if point else None
             )
-            # against the model's own Functions, which the generated form must reproduce
-            reference = build_functions(model, c_name, generated=False)
+            reference = reference_functions(model, c_name, functions)
             check = check_library(model, reference, files["library"], p_values, center)
             if trim_solver:
                 from ocp.ccode.trim_solver import check_compiled_trim

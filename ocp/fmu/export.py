@@ -25,7 +25,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ocp.ccode.compiled import check_library, find_compiler, run_compiler
-from ocp.ccode.functions import build_functions, write_sources
+from ocp.ccode.functions import build_functions, reference_functions, write_sources
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.text import c_identifier
 from ocp.core.errors import CodegenError, InputError, shorten
@@ -167,8 +167,8 @@ def export_fmu(
         binary = work / "binaries" / plat / f"{c_name}{_suffix()}"
         binary.parent.mkdir(parents=True)
         _compile(compiler, [src / s for s in sources], binary)
-        reference = build_functions(model, c_name, generated=False)  # the model's own Functions
-        check = check_library(model, reference, binary, p0, (x0, u0), roles=FMU_ROLES)
+        check = check_library(model, reference_functions(model, c_name, functions), binary, p0, (x0, u0),
+                              roles=FMU_ROLES)  # fmt: skip
         check = {"points": check["points"], "max_error": max(check["max_error"].values())}
         from ocp.fmu.check import check_fmi_calls
 
