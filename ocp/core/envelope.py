@@ -130,11 +130,13 @@ def _ranges(model):
     return cached(model, "envelope_ranges", build)
 
 
-def envelope_bounds(model) -> tuple[np.ndarray, np.ndarray, int]:
-    """(lower, upper, number of model outputs): the valid ranges of the states, controls and the
-    model's outputs in that order, with the slack :func:`envelope_violations` allows."""
+def inside_envelope(model, XU: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Per column of states and controls ``XU`` and outputs ``Y`` (one point each): whether every
+    value is finite and inside its valid range (with the slack :func:`envelope_violations` allows)."""
     _, _, _, _, lower, upper, n_outputs = _ranges(model)
-    return lower, upper, n_outputs
+    values = np.vstack([np.asarray(XU, dtype=float), np.asarray(Y, dtype=float)[:n_outputs]])
+    with np.errstate(invalid="ignore"):
+        return np.all(np.isfinite(values) & (values >= lower[:, None]) & (values <= upper[:, None]), axis=0)
 
 
 def envelope_violations(
@@ -144,14 +146,13 @@ def envelope_violations(
     (x, u, p); empty inside the envelope. Non-finite values count as outside."""
     if y is None:
         y = model.output_function(x, u, p)
-    entries, lo, hi, _, lower, upper, n_outputs = _ranges(model)
-    y = np.asarray(y, dtype=float).reshape(-1)[:n_outputs]
-    values = np.concatenate(
-        [np.asarray(x, dtype=float).reshape(-1), np.asarray(u, dtype=float).reshape(-1), y]
-    )
-    bad = ~(np.isfinite(values) & (values >= lower) & (values <= upper))
-    if not bad.any():
+    xu = np.concatenate([np.asarray(x, dtype=float).reshape(-1), np.asarray(u, dtype=float).reshape(-1)])
+    y = np.asarray(y, dtype=float).reshape(-1)
+    if inside_envelope(model, xu[:, None], y[:, None])[0]:
         return []
+    entries, lo, hi, _, lower, upper, n_outputs = _ranges(model)
+    values = np.concatenate([xu, y[:n_outputs]])
+    bad = ~(np.isfinite(values) & (values >= lower) & (values <= upper))
     return [
         EnvelopeViolation(
             entries[i][1].name, entries[i][0], float(values[i]), entries[i][1].unit, lo[i], hi[i]

@@ -15,7 +15,7 @@ from collections.abc import Iterator, Sequence
 import numpy as np
 
 from ocp.core.cache import cached
-from ocp.core.envelope import envelope_bounds
+from ocp.core.envelope import inside_envelope
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
@@ -139,14 +139,11 @@ def _envelope(model: Model, XU, Y, P, wanted) -> list:
     """Each wanted point's envelope violations (None for the others): one test for the block, the
     messages only for the points outside (as :meth:`~ocp.core.model.Model.envelope_violations`
     gives them)."""
-    lower, upper, n_outputs = envelope_bounds(model)
-    values = np.vstack([XU, Y[:n_outputs]])
-    with np.errstate(invalid="ignore"):
-        inside = np.all(np.isfinite(values) & (values >= lower[:, None]) & (values <= upper[:, None]), axis=0)
+    inside = inside_envelope(model, XU, Y)
     nx = len(model.states)
     return [
         None if not wanted[b]
         else [] if inside[b]
         else model.envelope_violations(XU[:nx, b], XU[nx:, b], P[:, b], Y[:, b])
-        for b in range(values.shape[1])
+        for b in range(XU.shape[1])
     ]  # fmt: skip
