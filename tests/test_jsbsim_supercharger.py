@@ -19,7 +19,7 @@ from jsbsim_checks import jsbsim, needs_jsbsim
 
 from ocp.jsbsim import coverage, reference
 from ocp.jsbsim.files import parse
-from ocp.jsbsim.piston import Piston
+from ocp.jsbsim.piston import INHGTOPA, Piston
 
 WRIGHT = "engine/WrightGR-2600.xml"
 PACKARD = "aircraft/p51d/Engines/Packard-V-1650-7.xml"
@@ -81,7 +81,7 @@ def test_boosted_manifold_pressure_and_power_match_jsbsim(engine_file, tmp_path)
         ref_map, ref_hp = fdm["propulsion/engine[0]/map-inhg"], fdm["propulsion/engine[0]/power-hp"]
         worst_map = max(worst_map, abs(float(out["map_inhg"]) - ref_map) / ref_map)
         worst_hp = max(worst_hp, abs(float(out["hp"]) - ref_hp) / abs(ref_hp))
-        clipped += float(out["map_inhg"]) * 3386.38 >= min(engine.supercharger.rated_map) - 1.0
+        clipped += float(out["map_inhg"]) * INHGTOPA >= min(engine.supercharger.rated_map) - 1.0
         speeds.add(fdm["propulsion/engine[0]/boost-speed"])
     assert worst_map < 1e-9 and worst_hp < 1e-9, (worst_map, worst_hp)
     if engine.supercharger.override:  # no valve: the boost grows with the speed

@@ -26,6 +26,7 @@ from ocp.jsbsim import coverage, reference
 from ocp.jsbsim.aircraft import COMMANDS
 from ocp.jsbsim.properties import AirData
 from ocp.jsbsim.propulsion import EngineInputs, total_pressure
+from ocp.jsbsim.units import LBF
 
 
 @pytest.fixture(scope="module")
@@ -153,7 +154,7 @@ def test_above_the_ielu_torque_limit_jsbsim_lowers_the_throttle_and_ocp_flags_it
     assert float(record["torque"]) > e.engine.ielu_max_torque
     assert float(record["hp"]) > fdm["propulsion/engine[0]/power-hp"]  # more than JSBSim's lowered power
     limit = model.envelope["torque_1"][1]
-    assert limit == pytest.approx(e.engine.ielu_max_torque * 4.4482216152605 * FT)
+    assert limit == pytest.approx(e.engine.ielu_max_torque * LBF * FT)
     assert model.outputs["torque_1"].valid_upper == limit
 
 

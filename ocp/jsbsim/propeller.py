@@ -68,7 +68,7 @@ def body_arm_ft(location_in, cg_in):
     return ca.vertcat(cg_in[0] - location_in[0], location_in[1] - cg_in[1], cg_in[2] - location_in[2]) / 12.0
 
 
-class _PropTable:
+class PropTable:
     """A propeller's internal table: 1-D of J, or 2-D of J (rows) and blade pitch (columns, deg)."""
 
     def __init__(self, node: Node):
@@ -146,7 +146,7 @@ class Propeller:
             name = table.attrib.get("name", "")
             if name not in ("C_THRUST", "C_POWER", "CT_MACH", "CP_MACH"):
                 raise table.error(f"unknown propeller table '{name}' (C_THRUST, C_POWER, CT_MACH, CP_MACH)")
-            tables[name] = _PropTable(table)
+            tables[name] = PropTable(table)
         for name in ("C_THRUST", "C_POWER"):
             if name not in tables:
                 raise node.error(f"a propeller needs a {name} table")

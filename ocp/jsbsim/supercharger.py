@@ -22,6 +22,9 @@ import casadi as ca
 from ocp.jsbsim.files import Node
 from ocp.jsbsim.units import optional_number
 
+#: watts per horsepower as FGPiston rounds it (ocp.core.units.HP is the exact 745.69987...)
+FGPISTON_W_PER_HP = 745.7
+
 STANDARD_PRESSURE = 101320.73  # Pa, FGPiston's (its piston engine's too: ocp.jsbsim.piston)
 PSFTOPA = 47.88  # FGPiston's
 PSI_TO_PA = 6895.0  # FGPiston's
@@ -119,4 +122,4 @@ class Supercharger:
             / (gamma - 1.0)
             * ((manifold / tmap) ** ((gamma - 1.0) / gamma) - 1.0)
         )
-        return work * self.loss_factor / 745.7
+        return work * self.loss_factor / FGPISTON_W_PER_HP

@@ -26,12 +26,13 @@ import casadi as ca
 
 from ocp.jsbsim.files import Node
 from ocp.jsbsim.functions import translate
+from ocp.jsbsim.piston import HPTOFTLBSSEC
+from ocp.jsbsim.propeller import PropTable  # a 2-D internal table, looked up by two keys
 from ocp.jsbsim.properties import Resolver, normalize
 from ocp.jsbsim.units import optional_number
 
 #: the width (% N1) over which the acceleration and deceleration rates blend (module docstring)
 SEEK_WIDTH = 1.0
-HPTOFTLBSSEC = 550.0
 
 #: element -> the units accepted: FGTurboProp reads these numbers as they are (hp, ft lbf), without
 #: converting a unit attribute, so only these spellings of its own units are taken
@@ -44,8 +45,6 @@ class TurboProp:
     kind = "turboprop"
 
     def __init__(self, node: Node, index: int):
-        from ocp.jsbsim.propeller import _PropTable  # a 2-D internal table, looked up by two keys
-
         self.node = node
         self.index = index
 
@@ -65,7 +64,7 @@ class TurboProp:
         tables = {t.attrib.get("name", ""): t for t in node.findall("table")}
         if "EnginePowerRPM_N1" not in tables:
             raise node.error("a turboprop engine needs the table 'EnginePowerRPM_N1'")
-        self.power_table = _PropTable(tables["EnginePowerRPM_N1"])
+        self.power_table = PropTable(tables["EnginePowerRPM_N1"])
         if not self.power_table.two_dimensional:
             raise tables["EnginePowerRPM_N1"].error(
                 "EnginePowerRPM_N1 is a table of RPM (rows) and N1 (columns)"
