@@ -87,7 +87,7 @@ def jsbsim_cruise(root, name: str, speed_kt: float, altitude_ft: float, running:
     try:
         with reference.quiet_jsbsim_output():
             fdm.do_trim(1)
-    except Exception as exc:  # JSBSim's TrimFailureError and its other run-time errors
+    except RuntimeError as exc:  # JSBSim's TrimFailureError and its other errors (BaseError)
         return {"success": False, "reason": f"JSBSim's trim fails ({_first_line(exc)})"}
     trimmed = {
         "alpha_deg": fdm["aero/alpha-deg"],
@@ -118,7 +118,8 @@ def _ocp_cruise(model, speed: float, altitude: float, mass: float | None = None)
 def jsbsim_trims_alone(root, name: str) -> bool | None:
     """Whether JSBSim's own level trim succeeds at one of the cruise speeds, these taken from
     JSBSim's own weight and wing area (for an aircraft the translator does not take); None for an
-    aircraft without engines. JSBSim failing to run the aircraft counts as no."""
+    aircraft without engines. JSBSim failing to run the aircraft (its errors are RuntimeErrors)
+    counts as no; an error of this code is raised, not counted."""
     from ocp.physics.atmosphere import isa
 
     try:
@@ -130,7 +131,7 @@ def jsbsim_trims_alone(root, name: str) -> bool | None:
         for cl in CRUISE_LIFT_COEFFICIENTS:
             if jsbsim_cruise(root, name, level_speed(weight, area, rho, cl) / KT, ALTITUDE_FT)["success"]:
                 return True
-    except Exception:  # JSBSim itself cannot run it
+    except RuntimeError:  # JSBSim itself cannot run it
         return False
     return False
 

@@ -88,6 +88,10 @@ def start_engines(fdm, engine_commands: dict) -> None:
         fdm.run_ic()
 
 
+#: N1 change per frame (%) below which a turboprop's spool counts as steady in running_frames
+N1_STEADY = 1e-9
+
+
 def running_frames(fdm, frames: int = 3, settle_s: float = 60.0) -> None:
     """Run the engines at their steady state, then ``frames`` time steps with JSBSim's integrators
     off (``simulation/integrator/*`` 0, none), so that the aircraft's state stays as it is while
@@ -102,8 +106,11 @@ def running_frames(fdm, frames: int = 3, settle_s: float = 60.0) -> None:
     turboprops = [i for i in range(fdm.get_propulsion().get_num_engines())
                   if fdm.get_property_manager().hasNode(f"propulsion/engine[{i}]/ielu_intervent")]  # fmt: skip
 
-    def engines() -> list[float]:
-        return [fdm[f"propulsion/engine[{i}]/{p}"] for i in turboprops for p in ("n1", "ielu_intervent")]
+    def n1() -> list[float]:
+        return [fdm[f"propulsion/engine[{i}]/n1"] for i in turboprops]
+
+    def limiting() -> list[int]:
+        return [i for i in turboprops if fdm[f"propulsion/engine[{i}]/ielu_intervent"]]
 
     with quiet_jsbsim_output():
         fdm.get_propulsion().get_steady_state()
@@ -112,13 +119,18 @@ def running_frames(fdm, frames: int = 3, settle_s: float = 60.0) -> None:
         if not turboprops or settle_s <= 0:
             return
         for _ in range(round(settle_s / fdm.get_delta_t())):
-            before = engines()
+            before = n1()
             fdm.run()
-            after = engines()
-            settled = all(abs(a - b) <= 1e-9 for a, b in zip(after[::2], before[::2], strict=True))
-            if settled and not any(after[1::2]):
+            moving = [i for i, a, b in zip(turboprops, n1(), before, strict=True) if abs(a - b) > N1_STEADY]
+            if not moving and not limiting():
                 return
-    raise RuntimeError(f"JSBSim's turboprops did not settle in {settle_s:g} s of running frames")
+    causes = [f"engine {i}: N1 still moving" for i in moving] + [
+        f"engine {i}: IELU limiting" for i in limiting()
+    ]
+    raise RuntimeError(
+        f"JSBSim's turboprops did not settle in {settle_s:g} s of running frames ({'; '.join(causes)}); "
+        "give a lower throttle, a longer settle_s, or settle_s=0 to compare without waiting"
+    )
 
 
 def at_trim(root, name: str, model, point, running: bool = False) -> tuple[float, float]:
