@@ -151,14 +151,8 @@ def at_trim(root, name: str, model, point, running: bool = False) -> tuple[float
     for control, (prop, *_rest) in COMMANDS.items():
         if control in u:
             fdm[prop] = u[control]
-    engine_commands = {}
-    for e in model.engines.engines if model.engines is not None else []:
-        for kind, prop in (("throttle", "throttle-cmd-norm"), ("mixture", "mixture-cmd-norm"),
-                           ("propeller", "advance-cmd-norm")):  # fmt: skip
-            control = model.engines.control_name(kind, e)
-            if control in u:
-                engine_commands[f"fcs/{prop}[{e.index}]"] = u[control]
-    start_engines(fdm, engine_commands)
+    engines = model.engines
+    start_engines(fdm, engines.commands(u, model.computed_mixture) if engines is not None else {})
     if running:
         running_frames(fdm)
     else:
