@@ -274,6 +274,8 @@ def compiled_setups(model: Model, kind: str, conditions) -> tuple:
         key = tuple(cond.parameters)
         p = arrays.get(key)
         if p is None:
+            if len(arrays) >= 64:  # a sweep over a parameter: keep few
+                arrays.clear()
             p = arrays[key] = model.parameter_array(dict(cond.parameters))
         P[:, b] = p
     return problem, LB, UB, P
