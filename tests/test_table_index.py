@@ -5,13 +5,15 @@ Functions."""
 
 from __future__ import annotations
 
+import contextlib
+
 import casadi as ca
 import numpy as np
 import pytest
 
 import ocp
 from ocp.core.generated_form import generated_form
-from ocp.physics.table_index import IndexedAxis
+from ocp.physics.table_index import IndexedAxis, values_only
 from ocp.physics.tables import Axis, lookup1, lookup2
 
 GRIDS = {
@@ -172,3 +174,48 @@ def test_building_the_generated_form_leaves_the_model_as_it_is():
     assert dynamics.is_a("SXFunction") and f16.output_function.is_a("SXFunction")
     assert "symbol_type" not in vars(f16) and f16.symbol_type is ca.SX
     assert generated_form(f16).dynamics.is_a("MXFunction")
+
+
+@pytest.mark.parametrize("name", list(GRIDS))
+def test_a_values_only_lookup_has_the_values_of_the_full_one(name):
+    rng = np.random.default_rng(13)
+    grid = GRIDS[name]
+    values = rng.standard_normal(grid.size)
+    data = rng.standard_normal((grid.size, grid.size))
+    axis, x = Axis(grid), ca.MX.sym("x", 2)
+    functions = []
+    for only in (False, True):
+        with values_only() if only else contextlib.nullcontext():
+            first, second = axis.basis(x[0]), axis.basis(x[1])
+            functions.append(ca.Function("f", [x], [lookup1(first, values), lookup2(first, second, data)]))
+    full, values_form = functions
+    assert values_form.n_instructions() < full.n_instructions()
+    xs = _points(grid, rng)
+    for point in [(a, b) for a in grid for b in grid] + list(zip(xs, rng.permutation(xs), strict=True)):
+        for got, want in zip(values_form(point), full(point), strict=True):
+            assert float(got) == pytest.approx(float(want), rel=1e-14, abs=1e-14), point
+    # made outside the context again, an axis weighs three breakpoints
+    assert len(axis.basis(x[0]).weights) == 3
+
+
+def test_the_f16_generated_values_are_its_own_with_a_third_fewer_instructions():
+    f16 = ocp.load_model("f16")
+    form = generated_form(f16)
+    assert form.value_dynamics.n_instructions() < 0.75 * form.dynamics.n_instructions()
+    trim = ocp.trim(f16, 150.0, altitude=1000.0)  # on breakpoints (beta, lateral controls 0)
+    x0, u0 = f16.states.to_array(trim.state), f16.controls.to_array(trim.controls)
+    p0 = f16.parameter_array()
+    rng = np.random.default_rng(17)
+    for k in range(40):
+        x = (
+            x0
+            if k == 0
+            else x0 * (1 + 0.3 * rng.standard_normal(x0.size)) + 0.05 * rng.standard_normal(x0.size)
+        )
+        u = u0 if k == 0 else u0 + 0.2 * rng.standard_normal(u0.size)
+        for got, want in (
+            (form.value_dynamics(x, u, p0), f16.dynamics(x, u, p0)),
+            (form.value_outputs(x, u, p0), f16.output_function(x, u, p0)),
+        ):
+            got, want = np.asarray(got), np.asarray(want)
+            assert np.max(np.abs(got - want) / (1.0 + np.abs(want))) < 1e-12

@@ -36,21 +36,30 @@ def build_functions(
     sym = form.symbol_type if form else model.symbol_type
     dynamics = form.dynamics if form else model.dynamics
     outputs = form.outputs if form else model.output_function
+    # the functions that give values evaluate the form made for values (the same values, fewer
+    # instructions); the Jacobians differentiate the full form
+    value_dynamics = form.value_dynamics if form else dynamics
+    value_outputs = form.value_outputs if form else outputs
     nx, nu, np_ = len(model.states), len(model.controls), len(model.parameters)
     x = _input_symbol(sym, model.states.names, "x")
     u = _input_symbol(sym, model.controls.names, "u")
     p = _input_symbol(sym, model.parameters.names, "p")
     dt = sym.sym("dt")
-    # inlined, so that an MX form is one expression (its Jacobian then differentiates the
-    # expression instead of a call)
-    xdot = dynamics.call([x, u, p], True, False)[0]
-    y = outputs.call([x, u, p], True, False)[0]
-    jac = ca.densify(ca.jacobian(xdot, ca.vertcat(x, u)))
-    step = rk4_step_function(dynamics, nx, nu, np_, sym)
     opts = {"cse": True}
     xup = ["x", "u", "p"]
+
+    def inlined(function, suffix, label):
+        # inlined, so that an MX form is one expression (its Jacobian then differentiates the
+        # expression instead of a call)
+        value = function.call([x, u, p], True, False)[0]
+        return value, ca.Function(f"{c_name}_{suffix}", [x, u, p], [value], xup, [label], opts)
+
+    xdot, differentiable_dynamics = inlined(dynamics, "dynamics", "xdot")
+    _, differentiable_outputs = inlined(outputs, "outputs", "y")
+    jac = ca.densify(ca.jacobian(xdot, ca.vertcat(x, u)))
+    step = rk4_step_function(value_dynamics, nx, nu, np_, sym)
     out = {
-        "dynamics": ca.Function(f"{c_name}_dynamics", [x, u, p], [xdot], xup, ["xdot"], opts),
+        "dynamics": inlined(value_dynamics, "dynamics", "xdot")[1],
         "jacobian": ca.Function(
             f"{c_name}_jacobian",
             [x, u, p],
@@ -59,13 +68,14 @@ def build_functions(
             ["A", "B"],
             opts,
         ),
-        "outputs": ca.Function(f"{c_name}_outputs", [x, u, p], [y], xup, ["y"], opts),
+        "outputs": inlined(value_outputs, "outputs", "y")[1],
         "rk4_step": ca.Function(
             f"{c_name}_rk4_step", [x, u, p, dt], [step(x, u, p, dt)], [*xup, "dt"], ["x_next"], opts
         ),
     }
+    differentiable = {"dynamics": differentiable_dynamics, "outputs": differentiable_outputs}
     for role in DIFFERENTIABLE:
-        out[f"jac_{role}"] = out[role].jacobian()
+        out[f"jac_{role}"] = differentiable[role].jacobian()
     if trim:
         from ocp.ccode.trim_solver import trim_function
 
