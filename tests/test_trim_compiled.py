@@ -154,3 +154,29 @@ def test_before_it_is_built_a_trim_does_not_look_for_it_again(monkeypatch, tmp_p
     model = ocp.load_model("beaver")
     assert not any(ocp.trim(model, 45.0 + k).compiled for k in range(5))  # not built yet
     assert len(calls) == 1  # its fingerprint reads the package's sources: once per model
+
+
+def test_a_sweep_point_of_the_compiled_block_is_its_single_trim_field_for_field(compiled_on):
+    # 35 points: a block of 32 and one of 3; infeasible points (IPOPT) and points past the
+    # envelope's Mach among them
+    model = ocp.load_model("f16")
+    speeds = np.linspace(60.0, 420.0, 35)
+    swept = ocp.sweep(model, {"speed": speeds}, altitude=12000.0)
+    kinds = {(p.success, p.compiled, bool(p.outside_envelope)) for p in swept.points}
+    assert {(False, False, False), (True, True, False), (True, True, True)} <= kinds
+    for speed, point in zip(speeds, swept.points, strict=True):
+        try:
+            alone = ocp.trim(model, float(speed), altitude=12000.0)
+        except ocp.TrimError as exc:
+            alone = exc.trim_point
+        got, want = point.to_dict(), alone.to_dict()
+        got.pop("solve_time_s"), want.pop("solve_time_s")
+        # the residuals are evaluated at the scaled answer, which a single trim takes back from SI
+        # (a rounding apart)
+        got_residuals, want_residuals = got.pop("residuals"), want.pop("residuals")
+        assert got_residuals.keys() == want_residuals.keys()
+        for name, value in got_residuals.items():
+            assert value == pytest.approx(want_residuals[name], rel=1e-6, abs=1e-13), (speed, name)
+        assert got.pop("max_residual") == pytest.approx(want.pop("max_residual"), abs=1e-13)
+        assert got == want, speed
+        assert point.units == alone.units and point.message == alone.message

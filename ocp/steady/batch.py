@@ -28,11 +28,11 @@ from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
 from ocp.steady.result import TrimPoint
 from ocp.steady.solver import finish, prepare
 
-BLOCK = 32  # points per mapped evaluation
+BLOCK = 32  # points per mapped evaluation at most
 
 
-def _mapped(problem) -> BufferedFunction:
-    return cached(problem, ("newton_block", BLOCK), lambda: BufferedFunction(problem.newton_function.map(BLOCK)),
+def _mapped(problem, n: int) -> BufferedFunction:
+    return cached(problem, ("newton_block", n), lambda: BufferedFunction(problem.newton_function.map(n)),
                   per_thread=True)  # fmt: skip
 
 
@@ -104,29 +104,27 @@ def _newton_block(prepared: list) -> list[tuple]:
     problem = prepared[0].problem
     free = prepared[0].free
     n = len(prepared)
-    pad = BLOCK - n
-    Z = np.column_stack([pr.z0 / problem.scale for pr in prepared] + [prepared[-1].z0 / problem.scale] * pad)
-    P = np.column_stack([pr.pars for pr in prepared] + [prepared[-1].pars] * pad)
-    evaluate = _mapped(problem)
+    Z = np.column_stack([pr.z0 / problem.scale for pr in prepared])
+    P = np.column_stack([pr.pars for pr in prepared])
+    evaluate = _mapped(problem, n)
     nz = Z.shape[0]
 
     def residuals(Zk):
         g, J = evaluate(Zk, P)
-        g = g.reshape(-1, BLOCK, order="F")
-        J = J.reshape(g.shape[0], nz, BLOCK, order="F")
+        g = g.reshape(-1, n, order="F")
+        J = J.reshape(g.shape[0], nz, n, order="F")
         return g.copy(), J[:, free, :].transpose(2, 0, 1).copy()
 
     G, J = residuals(Z)
     norm = np.max(np.abs(G), axis=0)
-    iterations = np.zeros(BLOCK, dtype=int)
-    failed = np.zeros(BLOCK, dtype=bool)
-    failed[n:] = True  # padding
-    active = (norm > TARGET) & ~failed
+    iterations = np.zeros(n, dtype=int)
+    failed = np.zeros(n, dtype=bool)
+    active = norm > TARGET
     for _ in range(MAX_ITERATIONS):
         if not active.any():
             break
         iterations[active] += 1
-        step = np.zeros((BLOCK, int(free.sum())))
+        step = np.zeros((n, int(free.sum())))
         for b in np.flatnonzero(active):
             try:
                 step[b] = np.linalg.solve(J[b], -G[:, b])
@@ -134,7 +132,7 @@ def _newton_block(prepared: list) -> list[tuple]:
                 failed[b] = True
         failed |= active & ~np.all(np.isfinite(step), axis=1)
         pending = active & ~failed
-        scale = np.ones(BLOCK)
+        scale = np.ones(n)
         for _ in range(MAX_HALVINGS):
             if not pending.any():
                 break

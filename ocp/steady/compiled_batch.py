@@ -4,7 +4,8 @@ The conditions of one compiled kind share mapped calls: one of the physics guess
 one of the Newton step per iteration (each point still follows exactly its own iteration, halvings
 and stop, as :func:`ocp.steady.newton.newton_steps` would take it alone), one of the steady
 residuals (CasADi, as for a single trim) and one of the outputs. Each point is then judged as a
-single trim is; a point the compiled path does not solve comes back as None, for the Python path.
+single trim is (:func:`ocp.steady.solver.compiled_attempt`), the block's numbers at once; a point
+the compiled path does not solve comes back as None, for the Python path.
 """
 
 from __future__ import annotations
@@ -21,17 +22,16 @@ from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_vector, covered_kind
 from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
+from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
 from ocp.steady.solver import Prepared, _trim_point, compiled_setups
 
-BLOCK = 32  # points per mapped call
+BLOCK = 32  # points per mapped call at most
 
 
-def _mapped(owner, key: str, function) -> BufferedFunction:
-    """``function()`` (built on the first call only) mapped over BLOCK points, buffered, per thread."""
-    return cached(
-        owner, ("mapped", key, BLOCK), lambda: BufferedFunction(function().map(BLOCK)), per_thread=True
-    )
+def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
+    """``function()`` (built on the first call only) mapped over ``n`` points, buffered, per thread."""
+    return cached(owner, ("mapped", key, n), lambda: BufferedFunction(function().map(n)), per_thread=True)
 
 
 def compiled_block(
@@ -48,12 +48,8 @@ def compiled_block(
             continue
         members = [k for k, kk in enumerate(kinds) if kk == kind]
         results.update(zip(members, _solve(model, kind, fast, [conditions[k] for k in members]), strict=True))
-    for k, cond in enumerate(conditions):
-        if k not in results:
-            yield None, None
-            continue
-        solved, start = results[k]
-        yield (None, start) if solved is None else (assemble(model, cond, *solved), start)
+    for k in range(len(conditions)):
+        yield results.get(k, (None, None))
 
 
 def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, residuals, outputs, outside=None):
@@ -72,36 +68,34 @@ def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, resi
     return point
 
 
-def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> list[tuple | None]:
+def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> list[tuple]:
     start = time.perf_counter()
     n = len(conditions)
-    padded = list(conditions) + [conditions[-1]] * (BLOCK - n)
-    problem, LB, UB, P = compiled_setups(model, kind, padded)
+    problem, LB, UB, P = compiled_setups(model, kind, conditions)
     scale = problem.scale
-    C = np.column_stack([condition_vector(c) for c in padded])
-    PARS = np.vstack([P, np.ones((1, BLOCK))])
+    C = np.column_stack([condition_vector(c) for c in conditions])
+    PARS = np.vstack([P, np.ones((1, n))])
     free = LB[:, 0] != UB[:, 0]
-    guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind))
-    step = _mapped(fast, f"step_{kind}", lambda: fast.external("step", kind))
-    starts = np.clip(guess(C, P)[0].reshape(-1, BLOCK, order="F"), LB, UB)
+    guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind), n)
+    step = _mapped(fast, f"step_{kind}", lambda: fast.external("step", kind), n)
+    starts = np.clip(guess(C, P)[0].reshape(-1, n, order="F"), LB, UB)
     Z = starts / scale[:, None]
 
     def evaluate(Zk):
         norm, dz = step(Zk, PARS)
-        return np.asarray(norm).reshape(-1).copy(), dz.reshape(-1, BLOCK, order="F").copy()
+        return np.asarray(norm).reshape(-1).copy(), dz.reshape(-1, n, order="F").copy()
 
     N, DZ = evaluate(Z)
-    iterations = np.zeros(BLOCK, dtype=int)
-    failed = np.zeros(BLOCK, dtype=bool)
-    failed[n:] = True  # padding
-    active = (N > TARGET) & ~failed
+    iterations = np.zeros(n, dtype=int)
+    failed = np.zeros(n, dtype=bool)
+    active = N > TARGET
     for _ in range(MAX_ITERATIONS):
         if not active.any():
             break
         iterations[active] += 1
         failed |= active & ~np.all(np.isfinite(DZ), axis=0)
         pending = active & ~failed
-        factor = np.ones(BLOCK)
+        factor = np.ones(n)
         for _ in range(MAX_HALVINGS):
             if not pending.any():
                 break
@@ -119,20 +113,62 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     inside = np.all((Z[free] > lbs[free]) & (Z[free] < ubs[free]), axis=0)
     converged = ~failed & (N <= TARGET) & inside
     Zsi = Z * scale[:, None]
-    residual = _mapped(problem, "residuals", lambda: problem.residual_function)
+    residual = _mapped(problem, "residuals", lambda: problem.residual_function, n)
     with np.errstate(all="ignore"):
-        R = residual(Z, PARS)[0].reshape(-1, BLOCK, order="F").copy()
+        R = residual(Z, PARS)[0].reshape(-1, n, order="F").copy()
     nx, nu = problem.nx, problem.nu
-    outputs = _mapped(fast, "outputs", lambda: fast.external("outputs"))
-    Y = outputs(Zsi[:nx], Zsi[nx : nx + nu], P)[0].reshape(-1, BLOCK, order="F").copy()
-    outside = _envelope(model, Zsi[: nx + nu, :n], Y[:, :n], P[:, :n], converged[:n])
+    outputs = _mapped(fast, "outputs", lambda: fast.external("outputs"), n)
+    Y = outputs(Zsi[:nx], Zsi[nx : nx + nu], P)[0].reshape(-1, n, order="F").copy()
+    outside = _envelope(model, Zsi[: nx + nu], Y, P, converged)
     elapsed = (time.perf_counter() - start) / n
-    return [
-        ((kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Zsi[:, b].copy(), int(iterations[b]),
-          elapsed, R[:, b].copy(), Y[:, b].copy(), outside[b])
-         if converged[b] else None, starts[:, b].copy())
-        for b in range(n)
-    ]  # fmt: skip
+    setups = (problem, LB, UB, P, PARS)
+    points = _judged(
+        model, kind, fast, conditions, setups, Zsi, iterations, elapsed, R, Y, outside, converged
+    )
+    return list(zip(points, starts.T.copy(), strict=True))
+
+
+def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y, outside, converged) -> list:
+    """The TrimPoint of each converged point of a block whose answer passes the checks of a single
+    trim (:func:`ocp.steady.solver._trim_point`: every number finite, every steady residual within
+    RESIDUAL_TOLERANCE, clear of the Euler singularity), None for the others; the block's numbers
+    judged at once, the points then made from lists."""
+    problem, LB, UB, P, PARS = setups
+    nx, nu = problem.nx, problem.nu
+    with np.errstate(invalid="ignore"):
+        worst = np.max(np.abs(R), axis=0) if R.shape[0] else np.zeros(Z.shape[1])
+        passed = converged & np.all(np.isfinite(Z), axis=0) & (worst <= RESIDUAL_TOLERANCE)
+    if model.singularity(Z[:nx, passed]) is not None:  # some point near it: each judged alone
+        return [
+            assemble(model, cond, kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Z[:, b],
+                     int(iterations[b]), elapsed, R[:, b], Y[:, b], outside[b]) if converged[b] else None
+            for b, cond in enumerate(conditions)
+        ]  # fmt: skip
+    model_name, units = model.name, model.units
+    units["turn_rate"] = "rad/s"
+    names = [
+        tuple(schema.names) for schema in (model.states, model.controls, model.parameters, model.outputs)
+    ]
+    residual_names = tuple(problem.constraint_names)
+    Zl, Rl, Yl, Pl, worst_l = Z.T.tolist(), R.T.tolist(), Y.T.tolist(), P.T.tolist(), worst.tolist()
+    points: list = []
+    for b, cond in enumerate(conditions):
+        if not passed[b]:
+            points.append(None)  # the Python path explains
+            continue
+        z = Zl[b]
+        y = dict(zip(names[3], Yl[b], strict=True))
+        y["turn_rate"] = z[nx + nu]
+        point = TrimPoint(
+            model=model_name, condition=cond, success=True, status="Newton_Converged",
+            iterations=int(iterations[b]), solve_time_s=elapsed, state=dict(zip(names[0], z[:nx], strict=True)),
+            controls=dict(zip(names[1], z[nx : nx + nu], strict=True)), parameters=dict(zip(names[2], Pl[b], strict=True)),
+            outputs=y, residuals=dict(zip(residual_names, Rl[b], strict=True)),
+            max_residual=worst_l[b] if residual_names else 0.0, outside_envelope=outside[b], units=dict(units),
+            method="newton", compiled=True, _model=model,
+        )  # fmt: skip
+        points.append(point)
+    return points
 
 
 def _envelope(model: Model, XU, Y, P, wanted) -> list:

@@ -235,6 +235,16 @@ def make_condition(model: Model, **values) -> TrimCondition:
     return TrimCondition(**out)
 
 
+def replaced(cond: TrimCondition, values: Mapping[str, Any]) -> TrimCondition:
+    """``cond`` with ``values`` in place of its own, for values :func:`make_condition` has checked
+    (a sweep's): a copy without the dataclass's ``__init__``, a microsecond instead of five."""
+    out = object.__new__(TrimCondition)
+    state = out.__dict__
+    state.update(cond.__dict__)
+    state.update(values)
+    return out
+
+
 def _checked_number(f, value):
     if value is None or value in f.metadata["words"]:
         return value

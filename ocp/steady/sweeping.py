@@ -15,7 +15,6 @@ before anything is solved. Ctrl-C stops a sweep at once and keeps what it finish
 from __future__ import annotations
 
 import csv
-import dataclasses
 import itertools
 import math
 import os
@@ -35,7 +34,7 @@ from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.steady.batch import BLOCK, solve_conditions
 from ocp.steady.compiled_trim import prepare_for_many
-from ocp.steady.condition import CONDITION_UNITS, make_condition
+from ocp.steady.condition import CONDITION_UNITS, make_condition, replaced
 from ocp.steady.result import TrimPoint
 from ocp.steady.sweep_parallel import run_pieces, stop_requested
 
@@ -316,7 +315,7 @@ def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condit
         for name, values in grid.items()
     }
     conditions = [
-        dataclasses.replace(first, **{name: checked_values[name][v] for name, v in values.items()})
+        replaced(first, {name: checked_values[name][v] for name, v in values.items()})
         for values in grid_values
     ]
     return grid, grid_values, conditions
