@@ -748,23 +748,24 @@ def test_the_sweep_api_keeps_partial_results_on_interrupt_on_the_compiled_path(m
 
     monkeypatch.setenv("OCP_COMPILED_TRIM", "1")
     calls = []
-    real = compiled_batch.assemble
+    real = compiled_batch._judged
 
-    def interrupted_after_two(model, cond, *solved):
-        calls.append(cond)
-        if len(calls) == 3:
+    def interrupted_in_the_second_block(model, kind, fast, conditions, *solved):
+        calls.append(len(conditions))
+        if len(calls) == 2:
             raise KeyboardInterrupt
-        point = real(model, cond, *solved)
-        assert point is not None and point.compiled
-        return point
+        points = real(model, kind, fast, conditions, *solved)
+        assert all(point is not None and point.compiled for point in points)
+        return points
 
-    monkeypatch.setattr(compiled_batch, "assemble", interrupted_after_two)
+    monkeypatch.setattr(compiled_batch, "_judged", interrupted_in_the_second_block)
+    speeds = list(np.linspace(40.0, 47.0, 40))  # two blocks: 32 points and 8
     with pytest.raises(sweeping.SweepInterrupted) as info:
-        ocp.sweep("beaver", grid={"speed": [40.0, 42.0, 44.0, 46.0]})
+        ocp.sweep("beaver", grid={"speed": speeds})
     partial = info.value.result
-    assert len(calls) == 3
-    assert [v["speed"] for v in partial.grid_values] == [40.0, 42.0]
-    assert all(p.compiled for p in partial.points)
+    assert calls == [32, 8], "the interrupted block is not retried, the sweep does not go on"
+    assert [v["speed"] for v in partial.grid_values] == speeds[:32]
+    assert all(p.compiled for p in partial.points) and partial.complete is False
 
 
 def test_a_sweep_result_is_strict_json():
