@@ -21,6 +21,7 @@ import concurrent.futures
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -831,3 +832,31 @@ def test_a_signal_while_a_command_prints_its_json_waits_until_it_is_whole(tmp_pa
     code = main(["trim", "beaver", "--speed", "45", "--json"])
     assert code == 130
     assert parse_json(stdout.getvalue())["success"] is True  # the whole JSON, then the interrupt
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["trim", "beaver", "--speed", "45"], ["models", "beaver"], ["models"]],
+    ids=["trim", "model card", "models"],
+)
+def test_a_signal_while_a_command_prints_its_text_report_waits_until_it_is_whole(monkeypatch, argv):
+    import io
+
+    from ocp.cli import common
+    from ocp.cli.app import main
+
+    class SignalledStdout(io.StringIO):
+        def write(self, text):
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C as the report goes out
+            half = len(text) // 2
+            return super().write(text[:half]) + super().write(text[half:])
+
+    whole = io.StringIO()
+    monkeypatch.setattr(common.sys, "stdout", whole)
+    assert main(argv) == 0
+    stdout = SignalledStdout()
+    monkeypatch.setattr(common.sys, "stdout", stdout)
+    assert main(argv) == 130
+    # the whole report, then the interrupt (its solve time apart)
+    untimed = [re.sub(r"[\d.]+ (ms|us|s)\b", "TIME", out.getvalue()) for out in (stdout, whole)]
+    assert untimed[0] == untimed[1] != ""

@@ -3,7 +3,7 @@ example program; or with ``--fmu`` package it as an FMU."""
 
 from __future__ import annotations
 
-from ocp.cli.common import parse_assignments, positive_seconds, print_json
+from ocp.cli.common import parse_assignments, positive_seconds, print_json, print_text
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args, condition_given
 from ocp.core.errors import InputError
 
@@ -127,7 +127,7 @@ def run(args) -> int:
     if args.json:
         print_json(result.to_dict())
     else:
-        print(result.report())
+        print_text(result.report())
     return 0
 
 
@@ -171,5 +171,5 @@ def _write_fmu(args, model, dt, point, state, controls, params) -> int:
     if args.json:
         print_json(result.to_dict())
     else:
-        print(result.report())
+        print_text(result.report())
     return 0

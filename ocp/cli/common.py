@@ -42,6 +42,16 @@ def writable_path(text: str | None, what: str) -> Path | None:
     return check_writable(text, what)
 
 
+def print_text(*lines: str) -> None:
+    """A command's text report on stdout, written whole as :func:`print_json` writes JSON."""
+    from ocp.core import interrupts
+
+    text = "".join(line + "\n" for line in lines)
+    with interrupts.deferred(second_passes=True):
+        sys.stdout.write(text)
+        sys.stdout.flush()
+
+
 def print_json(obj) -> None:
     """``obj`` as strict JSON on stdout (non-finite numbers become null, listed under
     ``non_finite``), written whole: a signal meanwhile waits until it is (a second one, should

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ocp.cli.common import print_json
+from ocp.cli.common import print_json, print_text
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag, exit_status
 from ocp.core.errors import InputError, TrimError, shorten
@@ -57,7 +57,5 @@ def run(args) -> int:
     if args.json:
         print_json(data)
     else:
-        print(result.report())
-        for f in data.get("plots", []):
-            print(f"wrote {f}")
+        print_text(result.report(), *(f"wrote {f}" for f in data.get("plots", [])))
     return exit_status(result.success, result.within_envelope, args.strict, "trim it linearizes about")

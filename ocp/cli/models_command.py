@@ -3,7 +3,7 @@ controls, parameters and outputs with units, limits, defaults and valid ranges, 
 
 from __future__ import annotations
 
-from ocp.cli.common import print_json
+from ocp.cli.common import print_json, print_text
 
 
 def add_parser(sub) -> None:
@@ -30,15 +30,15 @@ def run(args) -> int:
         if args.json:
             print_json(model_card(model))
         else:
-            print(model_report(model))
+            print_text(model_report(model))
         return 0
     models = available_models()
     if args.json:
         print_json(models)
         return 0
     width = max(len(m["name"]) for m in models)
+    lines = []
     for m in models:
-        print(f"{m['name']:<{width}}  {m['description']}")
-        print(f"{'':<{width}}  source: {m['source']}")
-    print("\n'ocp models MODEL' describes one (states, controls, parameters, outputs, limits).")
+        lines += [f"{m['name']:<{width}}  {m['description']}", f"{'':<{width}}  source: {m['source']}"]
+    print_text(*lines, "\n'ocp models MODEL' describes one (states, controls, parameters, outputs, limits).")
     return 0

@@ -4,7 +4,7 @@ trim (``--from-trim`` with the flags of ``ocp trim``), with constant controls or
 
 from __future__ import annotations
 
-from ocp.cli.common import parse_assignments, positive_seconds, print_json, writable_path
+from ocp.cli.common import parse_assignments, positive_seconds, print_json, print_text, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args, condition_given
 from ocp.core.errors import InputError
 
@@ -87,10 +87,8 @@ def run(args) -> int:
     if args.json:
         print_json(result.to_dict())
     else:
-        print(result.report())
-        for label, path in (("csv", csv_path), ("plot", plot_path)):
-            if path:
-                print(f"{label}: {path}")
+        written = (("csv", csv_path), ("plot", plot_path))
+        print_text(result.report(), *(f"{label}: {path}" for label, path in written if path))
     return 0
 
 

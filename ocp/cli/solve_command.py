@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ocp.cli.common import print_json, writable_path
+from ocp.cli.common import print_json, print_text, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
 from ocp.core.errors import InputError, ScenarioError, shorten
 from ocp.core.units import parse_quantity
@@ -115,7 +115,7 @@ def run(args) -> int:
             if plot_dir:
                 write_solution_plots(solution, plot_dir, name)
             if not args.json:
-                print(solution.report())
+                print_text(solution.report())
     if args.json:
         print_json(results[0] if len(results) == 1 else results)
     return status

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ocp.cli.common import positive_seconds, print_json
+from ocp.cli.common import positive_seconds, print_json, print_text
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag, exit_status
 from ocp.core.errors import TrimError
@@ -40,5 +40,5 @@ def run(args) -> int:
     if args.json:
         print_json(point.to_dict())
     else:
-        print(point.report())
+        print_text(point.report())
     return exit_status(point.success, point.within_envelope, args.strict, "trim")
