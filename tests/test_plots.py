@@ -342,6 +342,30 @@ def test_sweep_legend_and_axes_follow_the_display_units(f16_sweep):
     assert panel(fig, "aileron").get_xlabel() == "speed [kt]"
 
 
+def test_an_envelope_sweep_is_coloured_by_its_longest_variable_and_dashed_by_the_rest():
+    climbs = np.radians([0.0, 2.0, 4.0, 6.0, 8.0, 10.0])
+    result = ocp.sweep(
+        "f16", {"speed": [150.0, 200.0], "altitude": [0.0, 5000.0], "climb_angle": list(climbs)}
+    )
+    fig = sweep_figure(result)  # 12 lines: more than a legend names
+    renderer = drawn(fig)
+    legend = fig.legends[0]
+    assert [t.get_text() for t in legend.get_texts()] == ["altitude = 0 m", "altitude = 5000 m"]
+    bars = [ax for ax in fig.axes if ax.get_xlabel() == "climb_angle [deg]" and ax.get_subplotspec() is None]
+    assert len(bars) == 1 and bars[0].get_xlim() == pytest.approx((0.0, 10.0))
+    alpha = panel(fig, "alpha")
+    lines = [ln for ln in alpha.lines if ln.get_linestyle() != "None"]
+    assert sorted(ln.get_linestyle() for ln in lines) == ["-"] * 6 + ["--"] * 6
+    assert len({ln.get_color() for ln in lines}) == 6  # one colour per climb angle
+    bar, key = bars[0].get_tightbbox(renderer), legend.get_window_extent(renderer)
+    assert not overlap(bar, key)
+    for ax in grid_axes(fig).values():
+        if ax.get_visible():
+            box = ax.get_tightbbox(renderer)
+            assert not overlap(box, bar) and not overlap(box, key), ax.get_ylabel()
+    assert_title_clear(fig)
+
+
 def test_euler_angles_follow_the_solution_through_the_vertical():
     """Bank jumps by 180 deg through the vertical, in the re-simulation a little later and the
     other way round: aligned, it follows the solution by whole turns and stays with itself

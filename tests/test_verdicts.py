@@ -215,3 +215,12 @@ def test_a_control_at_its_stop_is_inside_past_it_outside(beaver):
         u[beaver.controls.index("rudder")] = value
         names = [m.name for m in beaver.envelope_violations(x, u, p)]
         assert ("rudder" in names) == flagged, value
+
+
+def test_an_envelope_message_gives_a_unit_only_where_the_value_has_one():
+    from ocp.core.envelope import EnvelopeViolation
+
+    mach = EnvelopeViolation("mach", "output", 1.01675, "-", 0.0, 1.0)
+    assert mach.message == "mach = 1.01675 outside the model's valid range [0, 1]"
+    height = EnvelopeViolation("h", "state", 6000.0, "m", 0.0, 4000.0)
+    assert height.message == "h = 6000 m outside the model's valid range [0, 4000] m"

@@ -44,10 +44,11 @@ class EnvelopeViolation:
         where = f" at t = {self.time:.4g} s" if self.time is not None else ""
         if not math.isfinite(self.value):
             return f"{self.name} is not finite ({self.value}){where}"
+        unit = "" if self.unit in ("", "-") else f" {self.unit}"  # a dimensionless value has none
         return (
-            f"{self.name} = {self.value:.6g} {self.unit}{where} outside the model's valid range "
-            f"[{self.lower:g}, {self.upper:g}] {self.unit}"
-        ).replace("  ", " ")
+            f"{self.name} = {self.value:.6g}{unit}{where} outside the model's valid range "
+            f"[{self.lower:g}, {self.upper:g}]{unit}"
+        )
 
     def __str__(self) -> str:
         return self.message

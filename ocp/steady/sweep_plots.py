@@ -1,5 +1,8 @@
 """The sweep figure: alpha and the trim controls against the first swept variable, one line per
-combination of the other swept variables (its legend entry gives their values with units).
+combination of the other swept variables (its legend entry gives their values with units). With
+more lines than a legend can name (an envelope of speed x altitude x climb angle), a line's colour
+gives the other swept variable with the most values (on a colour bar) and its dash the rest (in
+the legend).
 
 Points that trimmed inside the model's data envelope are filled dots; points that trimmed outside
 it are hollow circles; points that failed to trim (no value to draw) are red crosses along the
@@ -10,6 +13,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib import colormaps
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
@@ -29,6 +35,9 @@ from ocp.steady.condition import CONDITION_UNITS
 FAILED = {"marker": "x", "color": "red", "ms": 7, "mew": 1.8, "ls": "none"}
 FAILED_LABEL = "failed to trim (red x)"
 OUTSIDE_LABEL = "outside the data envelope (hollow)"
+MAX_LEGEND_LINES = 10  # more lines than this: coloured by the second swept variable
+LINE_STYLES = ("-", "--", ":", "-.")
+COLOUR_BAR_IN = 0.85  # in: the colour bar with its ticks and label, under the panels
 
 
 def grid_unit(result, model, name: str) -> str:
@@ -62,26 +71,23 @@ def sweep_figure(result, controls=None):
         groups.setdefault(tuple(values[o] for o in others), []).append(k)
     x_unit = grid_unit(result, model, x_name)
     other_units = [grid_unit(result, model, o) for o in others]
-    handles = []
-    for g, key in enumerate(groups):
-        label = ", ".join(grid_text(o, v, u) for o, v, u in zip(others, key, other_units, strict=True))
-        handles.append(Line2D([], [], color=f"C{g}", marker="o", ms=4, label=label or "trim"))
+    styles, handles, scale = _line_styles(list(groups), others, other_units)
+    marker_size = 4 if scale is None else 2.5
     any_outside = any(p.success and not p.within_envelope for p in result.points)
     any_failed = any(not p.success for p in result.points)
     for ax, panel in zip(axes.flat, panels, strict=False):
         unit = first.units.get(panel, "-")
         drawn = []
-        for g, idx in enumerate(groups.values()):
+        for (colour, style), idx in zip(styles, groups.values(), strict=True):
             points = [result.points[k] for k in idx]
             xs = display(np.array([result.grid_values[k][x_name] for k in idx]), x_unit, x_name)[0]
             si = np.array([_value(p, panel) for p in points], dtype=float)
             ys = display(si, unit, panel)[0]
-            colour = f"C{g}"
-            ax.plot(xs, ys, "-", lw=1.3, color=colour)
+            ax.plot(xs, ys, ls=style, lw=1.3 if scale is None else 1.0, color=colour)
             inside = np.array([p.success and p.within_envelope is not False for p in points])
             outside = np.array([p.success and p.within_envelope is False for p in points])
             failed = np.array([not p.success for p in points])
-            ax.plot(xs[inside], ys[inside], "o", ms=4, color=colour)
+            ax.plot(xs[inside], ys[inside], "o", ms=marker_size, color=colour)
             ax.plot(xs[outside], ys[outside], "o", ms=7, mew=1.5, mfc="white", color=colour)
             if failed.any():  # no value: along the bottom of the panel at the grid value
                 bottom = blended_transform_factory(ax.transData, ax.transAxes)
@@ -98,8 +104,52 @@ def sweep_figure(result, controls=None):
     if any_failed:
         handles.append(Line2D([], [], label=FAILED_LABEL, **FAILED))
     legend_bottom = figure_legend(fig, handles if len(handles) > 1 or others else [])
-    finish_figure(fig, _title(result), bottom=legend_bottom)
+    bar = COLOUR_BAR_IN / fig.get_figheight() if scale is not None else 0.0
+    finish_figure(fig, _title(result), bottom=legend_bottom + bar)
+    if scale is not None:
+        mappable, label = scale
+        cax = fig.add_axes((0.3, legend_bottom + 0.55 * bar, 0.4, 0.2 * bar))
+        fig.colorbar(mappable, cax=cax, orientation="horizontal", label=label)
     return fig
+
+
+def _line_styles(keys: list[tuple], others: list[str], units: list[str]):
+    """(colour, line style) of each line (one per key: the values of the other swept variables),
+    the legend handles that name them, and the colour scale (ScalarMappable, label) or None. Up to
+    MAX_LEGEND_LINES lines: a colour each, named in the legend. More: the colour gives the other
+    variable with the most values (on the scale), the dash the combination of the rest (in the
+    legend) when there are at most four of those, else the legend says how many lines share a
+    colour."""
+
+    def label(names, key, key_units):
+        return ", ".join(grid_text(o, v, u) for o, v, u in zip(names, key, key_units, strict=True))
+
+    if len(keys) <= MAX_LEGEND_LINES:
+        handles = [Line2D([], [], color=f"C{g}", marker="o", ms=4, label=label(others, key, units) or "trim")
+                   for g, key in enumerate(keys)]  # fmt: skip
+        return [(f"C{g}", "-") for g in range(len(keys))], handles, None
+    counts = [len({key[i] for key in keys}) for i in range(len(others))]
+    c = counts.index(max(counts))  # the colour's variable
+    names, rest_units = others[:c] + others[c + 1 :], units[:c] + units[c + 1 :]
+    shown, shown_unit = display(np.array([key[c] for key in keys], dtype=float), units[c], others[c])
+    low, high = float(np.min(shown)), float(np.max(shown))
+    norm = Normalize(low, high if high > low else low + 1.0)
+    cmap = colormaps["viridis"]
+    rest_of = [key[:c] + key[c + 1 :] for key in keys]
+    rest = list(dict.fromkeys(rest_of))  # in grid order
+    dashed = 1 < len(rest) <= len(LINE_STYLES)
+    styles = [(cmap(norm(value)), LINE_STYLES[rest.index(r)] if dashed else "-")
+              for value, r in zip(shown, rest_of, strict=True)]  # fmt: skip
+    if dashed:
+        handles = [Line2D([], [], color="0.3", ls=LINE_STYLES[i], label=label(names, key, rest_units))
+                   for i, key in enumerate(rest)]  # fmt: skip
+    elif len(rest) > 1:
+        note = f"{len(rest)} lines of each colour: one per {', '.join(names)}"
+        handles = [Line2D([], [], color="0.3", label=note)]
+    else:
+        handles = []
+    mappable = ScalarMappable(norm=norm, cmap=cmap)
+    return styles, handles, (mappable, axis_label(others[c], shown_unit))
 
 
 def plot_sweep(result, path: str | Path, controls=None) -> Path:
