@@ -34,7 +34,7 @@ def state_properties(engines, states: dict) -> dict:
         if e.engine.kind in PROPELLER_ENGINES:
             out[f"{base}/propeller-rpm"] = x
             out[f"{base}/engine-rpm"] = None if x is None else x * e.thruster.gear_ratio
-            if e.engine.kind == "turboprop":
+            if engines.spool_name(e):
                 out[f"{base}/n1"] = states.get(engines.spool_name(e)) if states else None
         else:
             out[f"{base}/n2"] = x

@@ -184,7 +184,7 @@ class JSBSimAircraft(RigidBodyAircraft):
             out.setdefault(name, Variable(name, "-", f"throttle command of {which}, 0..1 (fcs/throttle-cmd-norm)",
                                           lower=0.0, upper=1.0, nominal=0.5, default=0.7))  # fmt: skip
         for e in self.engines.engines:
-            if e.engine.kind == "piston" and e.index not in self.computed_mixture:
+            if "mixture" in e.engine.COMMANDS and e.index not in self.computed_mixture:
                 name = self.engines.control_name("mixture", e)
                 out.setdefault(name, Variable(name, "-", "mixture command, 0..1 (fcs/mixture-cmd-norm; 1 as "
                                               "JSBSim sets it for a running engine)", lower=0.0, upper=1.0,

@@ -48,6 +48,8 @@ class Piston:
     """One ``<piston_engine>``: the parameters FGPiston reads, with its defaults."""
 
     kind = "piston"
+    #: the pilot's commands it reads (JSBSim's fcs/<command>-pos-norm[i])
+    COMMANDS = ("throttle", "mixture")
 
     def __init__(self, node: Node, index: int):
         self.node = node
@@ -102,6 +104,19 @@ class Piston:
 
     def register(self, resolver) -> None:
         """FGPiston defines no functions of its own."""
+
+    def shaft_power(self, engine_rpm, positions: dict, n1, resolver, env) -> dict:
+        """The engine's power (:meth:`power`) from its command ``positions`` (the interface of an
+        engine that drives a propeller; a piston has no gas generator, ``n1`` None)."""
+        return self.power(engine_rpm, positions["throttle"], positions["mixture"], env)
+
+    def top_rpm(self, thruster) -> float:
+        """The propeller's top speed (RPM): the rated engine speed through the gear."""
+        return self.max_rpm / thruster.gear_ratio
+
+    def scan_low_rpm(self, thruster) -> float:
+        """The lowest propeller speed (RPM) a scan for the steady speed starts at: half idle."""
+        return 0.5 * self.idle_rpm / thruster.gear_ratio
 
     def power(self, rpm, throttle, mixture, env) -> dict:
         """Brake power (ft lbf/s) at engine speed ``rpm`` (RPM), with manifold pressure (inHg) and

@@ -37,6 +37,8 @@ _ENGINES = {"piston_engine": Piston, "turbine_engine": Turbine, "turboprop_engin
 #: the engines that drive a propeller (a propeller-speed state)
 PROPELLER_ENGINES = ("piston", "turboprop")
 _THRUSTERS = {"propeller": Propeller, "direct": DirectThruster}
+#: JSBSim's command (fcs/<command>-cmd-norm[i]) -> the ocp control it is
+_CONTROL_OF_COMMAND = {"throttle": "throttle", "mixture": "mixture", "advance": "propeller"}
 
 
 @dataclass
@@ -105,7 +107,8 @@ class Propulsion:
 
     def spool_name(self, engine: Engine) -> str | None:
         """A turboprop's gas-generator speed state (``n1``), else None."""
-        return "n1" + self._suffix(engine) if engine.engine.kind == "turboprop" else None
+        spool = getattr(engine.engine, "SPOOL", None)
+        return spool + self._suffix(engine) if spool else None
 
     def torque_name(self, engine: Engine) -> str | None:
         """A turboprop's propeller-torque output (``torque``), else None."""
@@ -123,7 +126,7 @@ class Propulsion:
     def state_names(self, engine: Engine) -> list[str]:
         """The engine's states: its (propeller's) speed, a turboprop's N1, then the governor of a
         constant-speed propeller."""
-        spool = [self.spool_name(engine)] if engine.engine.kind == "turboprop" else []
+        spool = [self.spool_name(engine)] if self.spool_name(engine) else []
         return [self.state_name(engine), *spool] + (
             [self.governor_name(engine)] if self.governed(engine) else []
         )
@@ -131,15 +134,18 @@ class Propulsion:
     def control_name(self, kind: str, engine: Engine) -> str:
         return kind if self.engine_controls == "ganged" else f"{kind}_{engine.index + 1}"
 
+    def command_kinds(self, engine: Engine) -> list[str]:
+        """The commands the engine reads: its own (throttle, a piston's mixture) and the
+        propeller control (``advance``) of a constant-speed propeller."""
+        return [*engine.engine.COMMANDS, *(["advance"] if self.governed(engine) else [])]
+
     def register(self, resolver: Resolver):
         """The engines' properties; called after the systems are registered. FGFCS sets each
         engine's throttle (and mixture and propeller) position to its command before the systems
         run, so a position no component writes reads the command."""
         for e in self.engines:
             e.engine.register(resolver)
-            what = ["throttle"] + (["mixture"] if e.engine.kind == "piston" else [])
-            what += ["advance"] if self.governed(e) else []
-            for kind in what:
+            for kind in self.command_kinds(e):
                 pos = f"fcs/{kind}-pos-norm[{e.index}]"
                 if normalize(pos) not in resolver.definitions:
                     cmd = f"fcs/{kind}-cmd-norm[{e.index}]"
@@ -157,11 +163,11 @@ class Propulsion:
         """JSBSim command properties from the ocp engine controls (``{name: value}``)."""
         out = {}
         for e in self.engines:
-            out[f"fcs/throttle-cmd-norm[{e.index}]"] = controls[self.control_name("throttle", e)]
-            if e.engine.kind == "piston" and e.index not in computed_mixture:
-                out[f"fcs/mixture-cmd-norm[{e.index}]"] = controls[self.control_name("mixture", e)]
-            if self.governed(e):
-                out[f"fcs/advance-cmd-norm[{e.index}]"] = controls[self.control_name("propeller", e)]
+            for kind in self.command_kinds(e):
+                if kind != "mixture" or e.index not in computed_mixture:
+                    out[f"fcs/{kind}-cmd-norm[{e.index}]"] = controls[
+                        self.control_name(_CONTROL_OF_COMMAND[kind], e)
+                    ]
         return out
 
     @staticmethod
@@ -174,6 +180,10 @@ class Propulsion:
     def throttle_position(self, resolver: Resolver, engine: Engine):
         return self._position(resolver, "throttle", engine, engine.node)
 
+    def positions(self, resolver: Resolver, engine: Engine) -> dict:
+        """The positions of the engine's own commands (throttle, a piston's mixture)."""
+        return {kind: self._position(resolver, kind, engine, engine.node) for kind in engine.engine.COMMANDS}
+
     def advance_position(self, resolver: Resolver, engine: Engine):
         """The propeller control's position (``fcs/advance-pos-norm[i]``, else the command)."""
         return self._position(resolver, "advance", engine, engine.node)
@@ -185,16 +195,15 @@ class Propulsion:
         derivatives, records = {}, []
         for e in self.engines:
             x = states[self.state_name(e)]
-            throttle = self.throttle_position(resolver, e)
+            positions = self.positions(resolver, e)
+            throttle = positions["throttle"]
             if e.engine.kind in PROPELLER_ENGINES:
                 engine_rpm = x * e.thruster.gear_ratio
-                if e.engine.kind == "piston":
-                    mixture = self._position(resolver, "mixture", e, e.node)
-                    power = e.engine.power(engine_rpm, throttle, mixture, env)
-                else:
-                    n1 = states[self.spool_name(e)]
-                    power = {**e.engine.power(n1, engine_rpm, resolver), "n1": n1}
-                    derivatives[self.spool_name(e)] = e.engine.n1_rate(n1, throttle)
+                spool = self.spool_name(e)
+                n1 = states[spool] if spool else None
+                power = e.engine.shaft_power(engine_rpm, positions, n1, resolver, env)
+                if spool:
+                    derivatives[spool] = e.engine.n1_rate(n1, throttle)
                 pitch, governor = e.thruster.min_pitch, {}
                 if self.governed(e):
                     state = states[self.governor_name(e)]
@@ -227,20 +236,17 @@ class Propulsion:
         out = {}
         for e in self.engines:
             name = self.state_name(e)
-            throttle = self.throttle_position(resolver, e)
-            if e.engine.kind == "turbine":
+            positions = self.positions(resolver, e)
+            throttle = positions["throttle"]
+            if e.engine.kind not in PROPELLER_ENGINES:
                 out[name] = e.engine.target_n2(throttle)
                 continue
-            if e.engine.kind == "piston":
-                mixture = self._position(resolver, "mixture", e, e.node)
+            spool, n1 = self.spool_name(e), None
+            if spool:
+                n1 = out[spool] = e.engine.target_n1(throttle)
 
-                def engine_power(engine_rpm, e=e, throttle=throttle, mixture=mixture):
-                    return e.engine.power(engine_rpm, throttle, mixture, env)["power"]
-            else:
-                n1 = out[self.spool_name(e)] = e.engine.target_n1(throttle)
-
-                def engine_power(engine_rpm, e=e, n1=n1):
-                    return e.engine.power(n1, engine_rpm, resolver)["power"]
+            def engine_power(engine_rpm, e=e, positions=positions, n1=n1):
+                return e.engine.shaft_power(engine_rpm, positions, n1, resolver, env)["power"]
 
             prop = e.thruster
             if not self.governed(e):
@@ -260,20 +266,11 @@ class Propulsion:
             out[self.governor_name(e)] = pitch
         return out
 
-    @staticmethod
-    def _top_rpm(e: Engine) -> float:
-        """A propeller's top speed (RPM): the piston engine's rated speed through the gear, or the
-        governor's maximum (else the power table's last speed, through the gear) of a turboprop."""
-        gear = e.thruster.gear_ratio
-        if e.engine.kind == "piston":
-            return e.engine.max_rpm / gear
-        return e.thruster.max_rpm if e.thruster.max_rpm > 0 else e.engine.power_table.keys[-1] / gear
-
     def _rpm_root(self, e: Engine, engine_power, env: EngineInputs, pitch: float, points: int = 40):
         """The highest stable root of the torque balance (RPM) at a blade angle (deg);
         ``engine_power(engine RPM)`` gives the engine's power (ft lbf/s)."""
-        gear, top = e.thruster.gear_ratio, self._top_rpm(e)
-        low = 0.5 * e.engine.idle_rpm / gear if e.engine.kind == "piston" else 0.05 * top
+        gear, top = e.thruster.gear_ratio, e.engine.top_rpm(e.thruster)
+        low = e.engine.scan_low_rpm(e.thruster)
         grid = np.linspace(low, 1.6 * top, points)
         dots = [e.thruster.rpm_rate(float(rpm), engine_power(rpm * gear), env, pitch) for rpm in grid]
         return _crossing(grid, dots, ca.SX(0.8 * top))
@@ -301,7 +298,7 @@ class Propulsion:
     def state_bounds(self, engine: Engine) -> tuple:
         """(lower, upper, nominal, default, unit, description) of an engine's speed state."""
         if engine.engine.kind in PROPELLER_ENGINES:
-            top_engine = self._top_rpm(engine)  # the propeller's RPM
+            top_engine = engine.engine.top_rpm(engine.thruster)  # the propeller's RPM
             return (0.0, 1.6 * top_engine, top_engine, 0.85 * top_engine, "RPM",
                     f"propeller speed of engine {engine.index} (JSBSim propulsion/engine[{engine.index}]/propeller-rpm)")  # fmt: skip
         t = engine.engine

@@ -42,6 +42,8 @@ class Turbine:
     """One ``<turbine_engine>`` with FGTurbine's defaults."""
 
     kind = "turbine"
+    #: the pilot's commands it reads (JSBSim's fcs/<command>-pos-norm[i])
+    COMMANDS = ("throttle",)
 
     def __init__(self, node: Node, index: int):
         self.node = node

@@ -43,6 +43,10 @@ class TurboProp:
     """One ``<turboprop_engine>`` with FGTurboProp's defaults."""
 
     kind = "turboprop"
+    #: the pilot's commands it reads (JSBSim's fcs/<command>-pos-norm[i])
+    COMMANDS = ("throttle",)
+    #: the gas generator's speed, a state of its own (%)
+    SPOOL = "n1"
 
     def __init__(self, node: Node, index: int):
         self.node = node
@@ -92,6 +96,20 @@ class TurboProp:
     def target_n1(self, throttle):
         """The steady N1 (%) for a throttle position (0..1)."""
         return self.idle_n1 + throttle * (self.max_n1 - self.idle_n1)
+
+    def shaft_power(self, engine_rpm, positions: dict, n1, resolver: Resolver, env) -> dict:
+        """The power of :meth:`power` at gas-generator speed ``n1`` (%) with ``n1`` in the record
+        (the interface of an engine that drives a propeller)."""
+        return {**self.power(n1, engine_rpm, resolver), "n1": n1}
+
+    def top_rpm(self, thruster) -> float:
+        """The propeller's top speed (RPM): the governor's maximum, else the power table's last
+        speed through the gear."""
+        return thruster.max_rpm if thruster.max_rpm > 0 else self.power_table.keys[-1] / thruster.gear_ratio
+
+    def scan_low_rpm(self, thruster) -> float:
+        """The lowest propeller speed (RPM) a scan for the steady speed starts at."""
+        return 0.05 * self.top_rpm(thruster)
 
     def power(self, n1, engine_rpm, resolver: Resolver) -> dict:
         """Power (ft lbf/s and hp) at N1 ``n1`` (%) and engine speed ``engine_rpm`` (RPM)."""
