@@ -637,7 +637,7 @@ def test_output_into_a_closed_pipe_exits_quietly(tmp_path):
     producer.stdout.close()
     err = producer.stderr.read().decode()
     producer.wait(timeout=60)
-    assert head.stdout == b'{\n  "model'
+    assert head.stdout == b'{"model": '  # a long simulation: compact JSON (files.COMPACT_ABOVE)
     assert producer.returncode == 141 and err == ""
 
 
@@ -702,6 +702,20 @@ def test_json_output_is_strict_and_names_what_was_not_finite():
     data = parse_json(text)
     assert data["a"] is None and data["b"] == [1.0, None] and data["c"]["d"] is None
     assert data["non_finite"] == ["a", "b[1]", "c.d"]
+
+
+def test_json_is_indented_unless_it_is_large_and_numpy_values_are_plain_numbers():
+    from ocp.core.files import COMPACT_ABOVE, json_text
+
+    small = {"a": np.float64(1.5), "b": np.arange(3), "c": np.int64(7), "d": (np.bool_(True), 2.0)}
+    text = json_text(small)
+    assert "\n  " in text and parse_json(text) == {"a": 1.5, "b": [0, 1, 2], "c": 7, "d": [True, 2.0]}
+    large = {"points": [{"x": float(k), "y": [0.25] * 8} for k in range(COMPACT_ABOVE // 40)]}
+    text = json_text(large)
+    assert "\n" not in text and parse_json(text) == large
+    large["points"][3]["y"][2] = math.nan  # large and not finite: still strict, still named
+    data = parse_json(json_text(large))
+    assert data["points"][3]["y"][2] is None and data["non_finite"] == ["points[3].y[2]"]
 
 
 def test_a_failed_atomic_write_leaves_nothing(tmp_path):

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
+from matplotlib.collections import LineCollection, PathCollection
 
 import ocp
 from ocp.core.display import display_units
@@ -324,9 +325,10 @@ def test_sweep_marks_failed_and_outside_envelope_points(f16_sweep):
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
     assert legend == ["altitude = 10000 m", OUTSIDE_LABEL, FAILED_LABEL]
     alpha = panel(fig, "alpha")
-    hollow = [ln for ln in alpha.lines if ln.get_marker() == "o" and ln.get_markerfacecolor() == "white"
-              and len(ln.get_xdata())]  # fmt: skip
-    assert [list(ln.get_xdata()) for ln in hollow] == [[300.0]]
+    dots = [c for c in alpha.collections if isinstance(c, PathCollection) and len(c.get_offsets())]
+    hollow = [c for c in dots if tuple(c.get_facecolors()[0]) == (1.0, 1.0, 1.0, 1.0)]
+    assert [list(c.get_offsets()[:, 0]) for c in hollow] == [[300.0]]
+    assert [list(c.get_offsets()[:, 0]) for c in dots if c not in hollow] == [[200.0]]
     crosses = [ln for ln in alpha.lines if ln.get_marker() == "x"]
     assert [list(ln.get_xdata()) for ln in crosses] == [[60.0]] and crosses[0].get_color() == "red"
     assert constant_texts(panel(fig, "aileron")) == ["constant 0 deg"]  # zero to round-off
@@ -354,9 +356,11 @@ def test_an_envelope_sweep_is_coloured_by_its_longest_variable_and_dashed_by_the
     bars = [ax for ax in fig.axes if ax.get_xlabel() == "climb_angle [deg]" and ax.get_subplotspec() is None]
     assert len(bars) == 1 and bars[0].get_xlim() == pytest.approx((0.0, 10.0))
     alpha = panel(fig, "alpha")
-    lines = [ln for ln in alpha.lines if ln.get_linestyle() != "None"]
-    assert sorted(ln.get_linestyle() for ln in lines) == ["-"] * 6 + ["--"] * 6
-    assert len({ln.get_color() for ln in lines}) == 6  # one colour per climb angle
+    (lines,) = [c for c in alpha.collections if isinstance(c, LineCollection)]
+    assert len(lines.get_segments()) == 12
+    dashes = [style[1] for style in lines.get_linestyles()]  # (offset, dash pattern or None)
+    assert sum(d is None for d in dashes) == 6 and len({tuple(d) for d in dashes if d is not None}) == 1
+    assert len({tuple(c) for c in lines.get_colors()}) == 6  # one colour per climb angle
     bar, key = bars[0].get_tightbbox(renderer), legend.get_window_extent(renderer)
     assert not overlap(bar, key)
     for ax in grid_axes(fig).values():

@@ -59,7 +59,9 @@ def build_functions(
     jac = ca.densify(ca.jacobian(xdot, ca.vertcat(x, u)))
     step = rk4_step_function(value_dynamics, nx, nu, np_, sym)
     out = {
-        "dynamics": inlined(value_dynamics, "dynamics", "xdot")[1],
+        "dynamics": differentiable_dynamics
+        if value_dynamics is dynamics
+        else inlined(value_dynamics, "dynamics", "xdot")[1],
         "jacobian": ca.Function(
             f"{c_name}_jacobian",
             [x, u, p],
@@ -68,7 +70,9 @@ def build_functions(
             ["A", "B"],
             opts,
         ),
-        "outputs": inlined(value_outputs, "outputs", "y")[1],
+        "outputs": differentiable_outputs
+        if value_outputs is outputs
+        else inlined(value_outputs, "outputs", "y")[1],
         "rk4_step": ca.Function(
             f"{c_name}_rk4_step", [x, u, p, dt], [step(x, u, p, dt)], [*xup, "dt"], ["x_next"], opts
         ),

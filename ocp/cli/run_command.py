@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import sys
 
-from ocp.cli.common import print_json, writable_path
+from ocp.cli.common import print_json, print_text, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
 
 
@@ -54,10 +54,13 @@ def run(args) -> int:
             ]
         )
     else:
-        for r in results:
-            print(f"{r.name}: {r.summary}")
-            for f in r.files:
-                print(f"    wrote {f}")
+        print_text(
+            *(
+                line
+                for r in results
+                for line in (f"{r.name}: {r.summary}", *(f"    wrote {f}" for f in r.files))
+            )
+        )
     success = all(r.success for r in results)
     within = all(r.within_envelope for r in results)
     return exit_status(success, within, args.strict, "result of a task")

@@ -138,9 +138,23 @@ def _clean(value, where: str, found: list[str]):
     return value
 
 
+#: JSON longer than this (characters, compact) is written without indentation: a 10,000-point
+#: sweep is 30 MB indented, and indenting it took seconds
+COMPACT_ABOVE = 1_000_000
+
+
 def json_text(data, indent: int | None = 2) -> str:
-    """Strict JSON text of ``data`` (see :func:`finite_json`): never ``NaN`` or ``Infinity``."""
-    return json.dumps(finite_json(data), indent=indent, allow_nan=False, default=_default)
+    """Strict JSON text of ``data`` (see :func:`finite_json`): never ``NaN`` or ``Infinity``.
+    Indented by ``indent`` unless the text is longer than :data:`COMPACT_ABOVE` characters."""
+    clean = data
+    try:  # most data holds only finite numbers and plain types: no cleaning pass needed
+        text = json.dumps(clean, allow_nan=False, default=_default)
+    except (ValueError, TypeError):  # a non-finite number, or a NumPy value to convert
+        clean = finite_json(data)
+        text = json.dumps(clean, allow_nan=False, default=_default)
+    if indent is None or len(text) > COMPACT_ABOVE:
+        return text
+    return json.dumps(clean, indent=indent, allow_nan=False, default=_default)
 
 
 def _default(value):

@@ -6,16 +6,20 @@ the legend).
 
 Points that trimmed inside the model's data envelope are filled dots; points that trimmed outside
 it are hollow circles; points that failed to trim (no value to draw) are red crosses along the
-bottom of each panel at their grid value. Values are shown in the display unit system in force."""
+bottom of each panel at their grid value. Values are shown in the display unit system in force.
+Each panel draws its lines as one collection and its dots as another (a 10,000-point envelope:
+hundreds of lines), not an artist per line."""
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
 from matplotlib import colormaps
 from matplotlib.cm import ScalarMappable
-from matplotlib.colors import Normalize
+from matplotlib.collections import LineCollection
+from matplotlib.colors import Normalize, to_rgba
 from matplotlib.lines import Line2D
 from matplotlib.transforms import blended_transform_factory
 
@@ -73,27 +77,34 @@ def sweep_figure(result, controls=None):
     other_units = [grid_unit(result, model, o) for o in others]
     styles, handles, scale = _line_styles(list(groups), others, other_units)
     marker_size = 4 if scale is None else 2.5
-    any_outside = any(p.success and not p.within_envelope for p in result.points)
-    any_failed = any(not p.success for p in result.points)
+    # the points line by line; a point's x, verdict and colour are the same in every panel
+    order = [k for idx in groups.values() for k in idx]
+    ends = list(itertools.pairwise(np.cumsum([0] + [len(idx) for idx in groups.values()])))
+    xs = display(np.array([result.grid_values[k][x_name] for k in order]), x_unit, x_name)[0]
+    trimmed = np.array([result.points[k].success for k in order])
+    outside = trimmed & np.array([result.points[k].within_envelope is False for k in order])
+    inside = trimmed & ~outside
+    colours = np.array([to_rgba(colour) for colour, _ in styles])
+    point_colours = np.repeat(colours, [len(idx) for idx in groups.values()], axis=0)
+    any_outside, any_failed = bool(outside.any()), not trimmed.all()
     for ax, panel in zip(axes.flat, panels, strict=False):
         unit = first.units.get(panel, "-")
-        drawn = []
-        for (colour, style), idx in zip(styles, groups.values(), strict=True):
-            points = [result.points[k] for k in idx]
-            xs = display(np.array([result.grid_values[k][x_name] for k in idx]), x_unit, x_name)[0]
-            si = np.array([_value(p, panel) for p in points], dtype=float)
-            ys = display(si, unit, panel)[0]
-            ax.plot(xs, ys, ls=style, lw=1.3 if scale is None else 1.0, color=colour)
-            inside = np.array([p.success and p.within_envelope is not False for p in points])
-            outside = np.array([p.success and p.within_envelope is False for p in points])
-            failed = np.array([not p.success for p in points])
-            ax.plot(xs[inside], ys[inside], "o", ms=marker_size, color=colour)
-            ax.plot(xs[outside], ys[outside], "o", ms=7, mew=1.5, mfc="white", color=colour)
-            if failed.any():  # no value: along the bottom of the panel at the grid value
-                bottom = blended_transform_factory(ax.transData, ax.transAxes)
-                ax.plot(xs[failed], np.full(int(failed.sum()), 0.04), transform=bottom, **FAILED)
-            drawn.append(si[np.isfinite(si)])
-        draw_flat(ax, drawn, unit, panel, variable_nominal(model, panel))
+        si = np.array([_value(result.points[k], panel) for k in order], dtype=float)
+        ys = display(si, unit, panel)[0]
+        lines = LineCollection([np.column_stack([xs[a:b], ys[a:b]]) for a, b in ends], colors=colours,
+                               linestyles=[style for _, style in styles], linewidths=1.3 if scale is None else 1.0,
+                               zorder=2)  # fmt: skip
+        ax.add_collection(lines)
+        ax.scatter(
+            xs[inside], ys[inside], s=marker_size**2, c=point_colours[inside], linewidths=0, zorder=2.1
+        )
+        ax.scatter(xs[outside], ys[outside], s=49, facecolors="white", edgecolors=point_colours[outside],
+                   linewidths=1.5, zorder=2.2)  # fmt: skip
+        if any_failed:  # no value: along the bottom of the panel at the grid value
+            bottom = blended_transform_factory(ax.transData, ax.transAxes)
+            ax.plot(xs[~trimmed], np.full(int((~trimmed).sum()), 0.04), transform=bottom, **FAILED)
+        ax.autoscale_view()
+        draw_flat(ax, [si[np.isfinite(si)]], unit, panel, variable_nominal(model, panel))
         ax.set_ylabel(axis_label(panel, display(np.array([0.0]), unit, panel)[1]))
         ax.grid(alpha=0.3)
     x_label = axis_label(x_name, display(np.array([0.0]), x_unit, x_name)[1])
@@ -116,10 +127,10 @@ def sweep_figure(result, controls=None):
 def _line_styles(keys: list[tuple], others: list[str], units: list[str]):
     """(colour, line style) of each line (one per key: the values of the other swept variables),
     the legend handles that name them, and the colour scale (ScalarMappable, label) or None. Up to
-    MAX_LEGEND_LINES lines: a colour each, named in the legend. More: the colour gives the other
-    variable with the most values (on the scale), the dash the combination of the rest (in the
-    legend) when there are at most four of those, else the legend says how many lines share a
-    colour."""
+    MAX_LEGEND_LINES lines: a colour each, named in the legend. More: the colour gives an other
+    variable (on the scale), the one with the most values among those that leave at most four
+    combinations of the rest, which the dash then names (in the legend); when none does, the one
+    with the most values, and the legend says how many lines share a colour."""
 
     def label(names, key, key_units):
         return ", ".join(grid_text(o, v, u) for o, v, u in zip(names, key, key_units, strict=True))
@@ -128,8 +139,14 @@ def _line_styles(keys: list[tuple], others: list[str], units: list[str]):
         handles = [Line2D([], [], color=f"C{g}", marker="o", ms=4, label=label(others, key, units) or "trim")
                    for g, key in enumerate(keys)]  # fmt: skip
         return [(f"C{g}", "-") for g in range(len(keys))], handles, None
+    # the colour's variable: the one with the most values among those whose removal leaves at most
+    # four combinations to dash (else among all)
     counts = [len({key[i] for key in keys}) for i in range(len(others))]
-    c = counts.index(max(counts))  # the colour's variable
+    rest_counts = [len({key[:i] + key[i + 1 :] for key in keys}) for i in range(len(others))]
+    candidates = [i for i in range(len(others)) if rest_counts[i] <= len(LINE_STYLES)] or list(
+        range(len(others))
+    )
+    c = max(candidates, key=lambda i: (counts[i], -i))
     names, rest_units = others[:c] + others[c + 1 :], units[:c] + units[c + 1 :]
     shown, shown_unit = display(np.array([key[c] for key in keys], dtype=float), units[c], others[c])
     low, high = float(np.min(shown)), float(np.max(shown))
