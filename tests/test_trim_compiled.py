@@ -5,6 +5,7 @@ path (which diagnoses it), and is skipped, not trusted, when it is switched off,
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 import pytest
@@ -180,3 +181,45 @@ def test_a_sweep_point_of_the_compiled_block_is_its_single_trim_field_for_field(
         assert got.pop("max_residual") == pytest.approx(want.pop("max_residual"), abs=1e-13)
         assert got == want, speed
         assert point.units == alone.units and point.message == alone.message
+
+
+def test_what_an_ended_thread_built_is_forgotten_and_a_living_one_keeps_its_own():
+    import threading
+    import types
+
+    from ocp.core.cache import CACHE_ATTRIBUTE, _ThreadKey, cached
+
+    owner = types.SimpleNamespace()
+    mine = cached(owner, "solver", object, per_thread=True)
+
+    def build_in_a_thread() -> int:
+        thread = threading.Thread(target=lambda: cached(owner, "solver", object, per_thread=True))
+        thread.start()
+        thread.join()
+        return thread.ident
+
+    first, second = build_in_a_thread(), build_in_a_thread()
+    threads = [k.thread for k in owner.__dict__[CACHE_ATTRIBUTE] if isinstance(k, _ThreadKey)]
+    # the first thread's entry is gone (unless the second thread got its ident, and so its entry)
+    assert sorted(threads) == sorted(
+        {threading.get_ident(), second} | ({first} if first == second else set())
+    )
+    assert cached(owner, "solver", object, per_thread=True) is mine
+
+
+def test_sweeps_on_one_new_thread_pool_after_another_keep_the_living_threads_entries():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ocp.core.cache import CACHE_ATTRIBUTE, _ThreadKey
+
+    model = ocp.load_model("beaver")
+    earlier: set[int] = set()  # the workers of the pools before
+    for _ in range(4):
+        with ThreadPoolExecutor(2) as pool:
+            ocp.sweep(model, {"speed": [40.0, 45.0, 50.0, 55.0]}, executor=pool)
+            workers = {t.ident for t in pool._threads}
+        threads = {k.thread for k in model.__dict__[CACHE_ATTRIBUTE] if isinstance(k, _ThreadKey)}
+        ended = earlier - workers - {t.ident for t in threading.enumerate()}
+        assert not threads & ended, "an ended pool's entries are gone"
+        assert workers <= threads
+        earlier |= workers
