@@ -223,3 +223,36 @@ def test_sweeps_on_one_new_thread_pool_after_another_keep_the_living_threads_ent
         assert not threads & ended, "an ended pool's entries are gone"
         assert workers <= threads
         earlier |= workers
+
+
+def test_threads_find_the_compiled_library_one_at_a_time(compiled_on):
+    # its fingerprint parses the package's sources, which Python 3.11's parser cannot do in two
+    # threads at once (SystemError: AST constructor recursion depth mismatch)
+    import time
+    from concurrent.futures import ThreadPoolExecutor
+
+    calls, inside, most = [], [0], [0]
+    real = compiled_trim.library_path
+
+    def watched(model):
+        calls.append(threading.get_ident())
+        inside[0] += 1
+        most[0] = max(most[0], inside[0])
+        time.sleep(0.05)
+        try:
+            return real(model)
+        finally:
+            inside[0] -= 1
+
+    compiled_on.setattr(compiled_trim, "library_path", watched)
+    model = ocp.load_model("beaver")
+    barrier = threading.Barrier(4)
+
+    def first_use(_):
+        barrier.wait()
+        return compiled_trim.compiled_trim(model, "straight")
+
+    with ThreadPoolExecutor(4) as pool:
+        found = list(pool.map(first_use, range(4)))
+    assert len(calls) == 1 and most[0] == 1
+    assert len({id(f) for f in found}) == 4 and all(f is not None for f in found)  # each thread its own

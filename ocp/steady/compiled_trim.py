@@ -137,19 +137,26 @@ def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim |
         state["uses"] = state.get("uses", 0) + 1
     library = state.get("library")
     if library is None:
-        path = _path(model, state)
-        if path is None:
-            state["failed"] = True
-            return None
-        if not path.exists():
-            if not build or (mode != "1" and state["uses"] <= REPEATS_BEFORE_BUILD):
-                return None
-            try:
-                _build(model, path)
-            except (CodegenError, ModelError, OSError):
-                state["failed"] = True
-                return None
-        state["library"] = library = path
+        # one thread finds the library (its fingerprint parses the package's sources, which
+        # Python 3.11 cannot do in two threads at once) and builds it; the others wait for it
+        with _LIBRARY_LOCK:
+            library = state.get("library")
+            if library is None:
+                if state.get("failed"):
+                    return None
+                path = _path(model, state)
+                if path is None:
+                    state["failed"] = True
+                    return None
+                if not path.exists():
+                    if not build or (mode != "1" and state["uses"] <= REPEATS_BEFORE_BUILD):
+                        return None
+                    try:
+                        _build(model, path)
+                    except (CodegenError, ModelError, OSError):
+                        state["failed"] = True
+                        return None
+                state["library"] = library = path
     try:
         loaded = _load(model, library)
     except (RuntimeError, OSError):
@@ -157,6 +164,9 @@ def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim |
         return None
     state[threading.get_ident()] = loaded  # each thread its own buffers
     return loaded if kind in loaded.kinds() else None
+
+
+_LIBRARY_LOCK = threading.RLock()
 
 
 def _path(model: Model, state: dict) -> Path | None:
