@@ -187,7 +187,7 @@ def test_what_an_ended_thread_built_is_forgotten_and_a_living_one_keeps_its_own(
     import threading
     import types
 
-    from ocp.core.cache import CACHE_ATTRIBUTE, _ThreadKey, cached
+    from ocp.core.cache import CACHE_ATTRIBUTE, cached, thread_of
 
     owner = types.SimpleNamespace()
     mine = cached(owner, "solver", object, per_thread=True)
@@ -199,7 +199,7 @@ def test_what_an_ended_thread_built_is_forgotten_and_a_living_one_keeps_its_own(
         return thread.ident
 
     first, second = build_in_a_thread(), build_in_a_thread()
-    threads = [k.thread for k in owner.__dict__[CACHE_ATTRIBUTE] if isinstance(k, _ThreadKey)]
+    threads = [t for t in map(thread_of, owner.__dict__[CACHE_ATTRIBUTE]) if t is not None]
     # the first thread's entry is gone (unless the second thread got its ident, and so its entry)
     assert sorted(threads) == sorted(
         {threading.get_ident(), second} | ({first} if first == second else set())
@@ -210,7 +210,7 @@ def test_what_an_ended_thread_built_is_forgotten_and_a_living_one_keeps_its_own(
 def test_sweeps_on_one_new_thread_pool_after_another_keep_the_living_threads_entries():
     from concurrent.futures import ThreadPoolExecutor
 
-    from ocp.core.cache import CACHE_ATTRIBUTE, _ThreadKey
+    from ocp.core.cache import CACHE_ATTRIBUTE, thread_of
 
     model = ocp.load_model("beaver")
     earlier: set[int] = set()  # the workers of the pools before
@@ -218,7 +218,7 @@ def test_sweeps_on_one_new_thread_pool_after_another_keep_the_living_threads_ent
         with ThreadPoolExecutor(2) as pool:
             ocp.sweep(model, {"speed": [40.0, 45.0, 50.0, 55.0]}, executor=pool)
             workers = {t.ident for t in pool._threads}
-        threads = {k.thread for k in model.__dict__[CACHE_ATTRIBUTE] if isinstance(k, _ThreadKey)}
+        threads = {t for t in map(thread_of, model.__dict__[CACHE_ATTRIBUTE]) if t is not None}
         ended = earlier - workers - {t.ident for t in threading.enumerate()}
         assert not threads & ended, "an ended pool's entries are gone"
         assert workers <= threads

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Hashable
-from typing import NamedTuple, TypeVar
+from typing import TypeVar
 
 T = TypeVar("T")
 
@@ -21,13 +21,7 @@ CACHE_ATTRIBUTE = "_built_functions"
 _LOCK = threading.Lock()
 
 
-class _ThreadKey(NamedTuple):
-    """The key of an entry built by one thread."""
-
-    key: Hashable
-    thread: int
-
-
+_PER_THREAD = object()  # the first item of the key (_PER_THREAD, key, thread ident) of a thread's entry
 _THREADS = "threads with entries"  # the store's key of the set of their idents
 
 
@@ -38,13 +32,13 @@ def cached(owner: object, key: Hashable, build: Callable[[], T], *, per_thread: 
     if store is None:
         with _LOCK:
             store = owner.__dict__.setdefault(CACHE_ATTRIBUTE, {})
-    full_key = _ThreadKey(key, threading.get_ident()) if per_thread else key
+    full_key = (_PER_THREAD, key, threading.get_ident()) if per_thread else key
     try:
         return store[full_key]
     except KeyError:
         value = build()
         if per_thread:
-            _forget_ended_threads(store, full_key.thread)
+            _forget_ended_threads(store, full_key[2])
         return store.setdefault(full_key, value)
 
 
@@ -56,10 +50,15 @@ def _forget_ended_threads(store: dict, thread: int) -> None:
             return
         ended = threads - {t.ident for t in threading.enumerate()}
         if ended:
-            for k in [k for k in list(store) if isinstance(k, _ThreadKey) and k.thread in ended]:
+            for k in [k for k in list(store) if thread_of(k) in ended]:
                 store.pop(k, None)
             threads -= ended
         threads.add(thread)
+
+
+def thread_of(key) -> int | None:
+    """The ident of the thread whose entry ``key`` is (None for an entry of every thread)."""
+    return key[2] if type(key) is tuple and len(key) == 3 and key[0] is _PER_THREAD else None
 
 
 def clear(owner: object) -> None:
