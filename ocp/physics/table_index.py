@@ -78,7 +78,8 @@ class IndexedAxis:
             i = guess - below + above
         else:
             i = sum(x >= float(g) for g in grid[1:-1]) if n > 2 else ca.MX(0)
-        f = (x - nodes[i]) * ca.MX(ca.DM(1.0 / steps))[i]
+        # 1 / h_i: one number on a uniform grid (not an array to fetch from in every call)
+        f = (x - nodes[i]) * (1.0 / steps[0] if uniform else ca.MX(ca.DM(1.0 / steps))[i])
         self.i = i
         self.n = n
         self._values_only = _VALUES_ONLY.get()
