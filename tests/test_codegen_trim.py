@@ -86,6 +86,26 @@ def test_outside_the_trimmable_region_it_reports_failure(generated):
     assert np.asarray(function(nan, p)[2]).item() == 1
 
 
+def test_a_condition_ocp_trim_refuses_is_no_trim_in_c_either(generated):
+    model, _, function = generated
+    p = model.parameter_array()
+    V = model.reference_speed
+    refused = {
+        "a negative speed": (-V, 0.0, 0.0, 0.0, 0.0),
+        "no speed": (0.0, 0.0, 0.0, 0.0, 0.0),
+        "above the atmosphere model": (V, 90_000.0, 0.0, 0.0, 0.0),
+        "a climb angle of 100 deg": (V, 0.0, 100 * DEG, 0.0, 0.0),
+        "a heading of 7 rad": (V, 0.0, 0.0, 0.0, 7.0),
+        "a turn rate that is not a number": (V, 0.0, 0.0, float("nan"), 0.0),
+    }
+    for what, condition in refused.items():
+        with pytest.raises(ocp.InputError):
+            ocp.trim(model, condition[0], altitude=condition[1], climb_angle=condition[2],
+                     turn_rate=condition[3], heading=condition[4])  # fmt: skip
+        assert np.asarray(function(condition, p)[2]).item() == 1, what
+    assert np.asarray(function((V, 0.0, 0.0, 0.0, 0.0), p)[2]).item() == 0
+
+
 def test_the_example_bench_times_the_trim(generated):
     _, result, _ = generated
     if shutil.which("make") is None:

@@ -4,9 +4,14 @@ It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, 
 altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic
 physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha and of V_dot over
 the climb control, their first roots), then Newton iterations on the same scaled equations with the
-exact Jacobian (CasADi's ``fast_newton``, which generates plain C), then the check: ``status`` 0
-when every steady residual is below the trim tolerance (``residual``, the largest, SI) and every
-unknown inside its limits, else 1 (no trim there: a wrong answer is never reported as one).
+exact Jacobian: the first FIRST_STEPS written out as straight-line code (the Jacobian and its QR
+solve as expressions, no loop and no test: from the physics guess they usually converge), then,
+only when the residual is still above the root-finder's tolerance, CasADi's ``fast_newton`` from
+there (or, should those steps have left the finite numbers, from the guess); then the check: ``status`` 0
+when every steady residual is below the trim tolerance (``residual``, the largest, SI), every
+unknown inside its limits and the condition inside the ranges ``ocp.trim`` accepts (a positive
+speed, an altitude of the atmosphere model, ...), else 1 (no trim there: a wrong answer is never
+reported as one).
 
 Two kinds: the coordinated trim (the turn rate given, also zero: the slip ball centred), which
 ``ocp codegen --trim`` generates as ``<model>_trim``, and with ``straight=True`` the straight
@@ -27,13 +32,16 @@ import numpy as np
 from ocp.core.errors import ModelError
 from ocp.core.model import Model
 from ocp.physics.atmosphere import G0
-from ocp.steady.condition import make_condition
+from ocp.steady.condition import NUMBER_FIELDS, make_condition
 from ocp.steady.guess import SCAN_POINTS
 from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 
 CONDITION = ("speed", "altitude", "climb_angle", "turn_rate", "heading")
 CONDITION_UNITS = ("m/s", "m", "rad", "rad/s", "rad")
 NEWTON_ITERATIONS = 30
+#: Newton steps of the trim solver written out before its root-finder takes over (module docstring)
+FIRST_STEPS = 3
+NEWTON_TOLERANCE = 1e-13  # the root-finder's: the largest scaled residual
 
 
 def trim_function(model: Model, name: str, straight: bool = False) -> ca.Function:
@@ -76,8 +84,34 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     g = problem.newton_function(zq, pars_q)[0]
     residuals = ca.Function(f"{name}_equations", [zf, q], [g])
     newton = ca.rootfinder(f"{name}_newton", "fast_newton", residuals,
-                           {"max_iter": NEWTON_ITERATIONS, "abstol": 1e-13, "abstolStep": 1e-15})  # fmt: skip
-    solved = newton(zf0, ca.vertcat(c, p))
+                           {"max_iter": NEWTON_ITERATIONS, "abstol": NEWTON_TOLERANCE, "abstolStep": 1e-15,
+                            "error_on_fail": False})  # fmt: skip  # the check says so (status 1), as in C
+    step = ca.Function(f"{name}_step", [zf, q], [zf - ca.solve(ca.jacobian(g, zf), g)])
+    zk = zf
+    for _ in range(FIRST_STEPS):
+        zk = step(zk, q)
+    norm = ca.mmax(ca.fabs(residuals(zk, q)))
+    first = ca.Function(f"{name}_first_steps", [zf, q], [zk, norm], {"cse": True})
+    guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
+
+    # the steps, and the root-finder only where they have not converged: a branch in the C code,
+    # whose two sides take the steps' result (they compute nothing of what comes before them)
+    zs, zg, ns = (
+        ca.MX.sym("z_steps", len(free_index)),
+        ca.MX.sym("z_guess", len(free_index)),
+        ca.MX.sym("norm"),
+    )
+    qs = ca.MX.sym("q", q.numel())
+    finite = ca.logic_and(ns == ns, ns < ca.inf)
+    keep = ca.Function(f"{name}_converged", [zs, zg, ns, qs], [zs])
+    refine = ca.Function(f"{name}_refine", [zs, zg, ns, qs], [newton(ca.if_else(finite, zs, zg), qs)])
+    branch = ca.Function.if_else(f"{name}_branch", keep, refine)
+    cm, pm = ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())
+    qm = ca.vertcat(cm, pm)
+    z_guess = guess(cm, pm)
+    z_steps, steps_norm = first(z_guess, qm)
+    solved_mx = branch(steps_norm <= NEWTON_TOLERANCE, z_steps, z_guess, steps_norm, qm)
+    solved = ca.SX.sym("solved", len(free_index))
     z_scaled = _assemble(solved, free_index, [z / s for z, s in zip(z_fixed, scale, strict=True)], free)
     z = z_scaled * scale
     r = problem.residual_function(z_scaled, ca.vertcat(p, 1.0))
@@ -89,9 +123,12 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
         if np.isfinite(ubx[i]):
             inside = ca.logic_and(inside, z[i] < ubx[i])
     ok = ca.logic_and(ca.logic_and(inside, largest <= RESIDUAL_TOLERANCE), largest == largest)
-    status = ca.if_else(ok, 0, 1)
-    return ca.Function(name, [c, p], [z[:nx], z[nx : nx + nu], status, largest],
-                       ["condition", "p"], ["x", "u", "status", "residual"], {"cse": True})  # fmt: skip
+    status = ca.if_else(ca.logic_and(ok, _valid_condition(c, straight)), 0, 1)
+    check = ca.Function(
+        f"{name}_check", [solved, c, p], [z[:nx], z[nx : nx + nu], status, largest], {"cse": True}
+    )
+    return ca.Function(name, [cm, pm], check(solved_mx, cm, pm),
+                       ["condition", "p"], ["x", "u", "status", "residual"])  # fmt: skip
 
 
 def square_problem(model: Model, straight: bool = False):
@@ -159,6 +196,20 @@ def nlp_derivative_functions(model: Model, name: str, straight: bool = False) ->
         ca.Function(f"{name}_nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lagrangian, x)[0])],
                     {"cse": True}),
     ]  # fmt: skip
+
+
+def _valid_condition(c, straight: bool):
+    """1 where the condition ``c`` lies in the ranges :func:`ocp.steady.condition.make_condition`
+    accepts: each number inside its field's limits (not NaN), the speed positive, the climb angle
+    within +-90 deg (the straight kind ignores the turn rate)."""
+    limits = {f.name: f.metadata["limits"] for f in NUMBER_FIELDS}
+    valid = ca.logic_and(c[0] > 0, ca.fabs(c[2]) < math.pi / 2)
+    for k, name in enumerate(CONDITION):
+        if straight and name == "turn_rate":
+            continue
+        lo, hi = limits[name]
+        valid = ca.logic_and(valid, ca.logic_and(c[k] >= lo, c[k] <= hi))
+    return valid
 
 
 def _fixed_values(z_fixed, q, c):
