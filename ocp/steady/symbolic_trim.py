@@ -86,12 +86,13 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     newton = ca.rootfinder(f"{name}_newton", "fast_newton", residuals,
                            {"max_iter": NEWTON_ITERATIONS, "abstol": NEWTON_TOLERANCE, "abstolStep": 1e-15,
                             "error_on_fail": False})  # fmt: skip  # the check says so (status 1), as in C
-    step = ca.Function(f"{name}_step", [zf, q], [zf - ca.solve(ca.jacobian(g, zf), g)])
-    zk = zf
+    # one step function, called FIRST_STEPS times (its code generated once)
+    step = ca.Function(f"{name}_step", [zf, q], [zf - ca.solve(ca.jacobian(g, zf), g)], {"cse": True})
+    zm, qm_ = ca.MX.sym("z", zf.numel()), ca.MX.sym("q", q.numel())
+    zk = zm
     for _ in range(FIRST_STEPS):
-        zk = step(zk, q)
-    norm = ca.mmax(ca.fabs(residuals(zk, q)))
-    first = ca.Function(f"{name}_first_steps", [zf, q], [zk, norm], {"cse": True})
+        zk = step(zk, qm_)
+    first = ca.Function(f"{name}_first_steps", [zm, qm_], [zk, ca.mmax(ca.fabs(residuals(zk, qm_)))])
     guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
 
     # the steps, and the root-finder only where they have not converged: a branch in the C code,
