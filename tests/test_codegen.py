@@ -383,7 +383,18 @@ def test_example_builds_with_make_and_matches_rk4_simulation(beaver, tmp_path):
     assert [r["function"] for r in table] == [f"beaver_{f}" for f in FUNCTIONS]
     assert all(float(r["ns_per_call"]) > 0 for r in table)
     bad = subprocess.run([str(folder / "beaver_sim"), "--nonsense"], capture_output=True, text=True)
-    assert bad.returncode == 2 and "usage" in bad.stderr
+    assert bad.returncode == 2 and "unknown argument '--nonsense'" in bad.stderr and "usage" in bad.stderr
+    helped = subprocess.run([str(folder / "beaver_sim"), "--help"], capture_output=True, text=True)
+    assert helped.returncode == 0 and helped.stdout.startswith("usage:") and helped.stderr == ""
+    for args, said in (
+        (["--dt", "0"], "--dt takes a positive number of seconds, got '0'"),
+        (["--duration", "abc"], "--duration takes a positive number of seconds, got 'abc'"),
+        (["--duration"], "--duration takes a positive number of seconds, got 'nothing'"),
+        (["--bench", "2.5"], "--bench takes a whole number of calls"),
+    ):
+        bad = subprocess.run([str(folder / "beaver_sim"), *args], capture_output=True, text=True)
+        assert bad.returncode == 2 and said in bad.stderr and bad.stdout == "", args
+        assert len(bad.stderr.strip().splitlines()) == 1
 
 
 def test_example_starts_from_a_trim_at_the_default_condition(beaver, tmp_path, monkeypatch):

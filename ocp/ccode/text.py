@@ -367,28 +367,51 @@ ${trim_call}  (void)sink;
   return 0;
 }
 
-static int usage(const char* program) {
-  fprintf(stderr, "usage: %s [--duration SECONDS] [--dt SECONDS] | --bench [CALLS]\\n", program);
+static int usage(FILE* out, const char* program, int status) {
+  fprintf(out, "usage: %s [--duration SECONDS] [--dt SECONDS] | --bench [CALLS]\\n", program);
+  return status;
+}
+
+/* one line naming the argument that is wrong and what it takes; exit status 2 */
+static int bad_argument(const char* program, const char* flag, const char* wanted, const char* got) {
+  fprintf(stderr, "%s: %s takes %s, got '%s' (%s --help)\\n", program, flag, wanted, got, program);
   return 2;
 }
 
+/* a positive finite number: the whole text, nothing after it */
+static int positive_number(const char* text, double* value) {
+  char* end;
+  *value = strtod(text, &end);
+  return end != text && *end == '\\0' && isfinite(*value) && *value > 0;
+}
+
 int main(int argc, char* argv[]) {
-  double duration = ${duration}, dt = ${C}_RK4_DT;
+  double duration = ${duration}, dt = ${C}_RK4_DT, count;
   long calls = 0;
   int mem[4], k, i, status;
   for (i = 1; i < argc; ++i) {
-    if (strcmp(argv[i], "--duration") == 0 && i + 1 < argc) {
-      duration = atof(argv[++i]);
-    } else if (strcmp(argv[i], "--dt") == 0 && i + 1 < argc) {
-      dt = atof(argv[++i]);
+    const char* next = i + 1 < argc ? argv[i + 1] : "nothing";
+    if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+      return usage(stdout, argv[0], 0);
+    } else if (strcmp(argv[i], "--duration") == 0) {
+      if (!positive_number(next, &duration)) return bad_argument(argv[0], "--duration", "a positive number of seconds", next);
+      ++i;
+    } else if (strcmp(argv[i], "--dt") == 0) {
+      if (!positive_number(next, &dt)) return bad_argument(argv[0], "--dt", "a positive number of seconds", next);
+      ++i;
     } else if (strcmp(argv[i], "--bench") == 0) {
-      calls = (i + 1 < argc && argv[i + 1][0] != '-') ? atol(argv[++i]) : 100000;
-      if (calls < 1) return usage(argv[0]);
+      calls = 100000;
+      if (i + 1 < argc && argv[i + 1][0] != '-') {
+        if (!positive_number(next, &count) || count != floor(count) || count > 1e12)
+          return bad_argument(argv[0], "--bench", "a whole number of calls (1 to 1e12)", next);
+        calls = (long)count;
+        ++i;
+      }
     } else {
-      return usage(argv[0]);
+      fprintf(stderr, "%s: unknown argument '%s'; ", argv[0], argv[i]);
+      return usage(stderr, argv[0], 2);
     }
   }
-  if (!(duration > 0) || !(dt > 0)) return usage(argv[0]);
   for (k = 0; k < 4; ++k) {
     functions[k].incref();
     mem[k] = functions[k].checkout();

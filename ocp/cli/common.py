@@ -34,6 +34,17 @@ def positive_seconds(text: str, flag: str = "--duration") -> float:
     return value
 
 
+def checked_plot_path(text: str | None, what: str = "--plot") -> Path | None:
+    """:func:`writable_path` for a plot file, whose image format (from the suffix) is checked too,
+    before the work that it plots."""
+    from ocp.core.figures import image_format
+
+    path = writable_path(text, what)
+    if path is not None:
+        image_format(path)
+    return path
+
+
 def writable_path(text: str | None, what: str) -> Path | None:
     """Check up front that an output file can be written, so that a long run does not fail at the
     end; the file is not created (outputs are written atomically when the work is done)."""

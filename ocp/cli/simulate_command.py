@@ -4,7 +4,14 @@ trim (``--from-trim`` with the flags of ``ocp trim``), with constant controls or
 
 from __future__ import annotations
 
-from ocp.cli.common import parse_assignments, positive_seconds, print_json, print_text, writable_path
+from ocp.cli.common import (
+    checked_plot_path,
+    parse_assignments,
+    positive_seconds,
+    print_json,
+    print_text,
+    writable_path,
+)
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args, condition_given
 from ocp.core.errors import InputError
 
@@ -63,7 +70,7 @@ def run(args) -> int:
     dt = positive_seconds(args.dt, "--dt")
     check_time_grid(duration, dt, "--duration", "--dt")
     csv_path = writable_path(args.csv, "--csv")
-    plot_path = writable_path(args.plot, "--plot")
+    plot_path = checked_plot_path(args.plot)
     model = load_model(args.model)
     state = parse_assignments(args.state, model.states, "--state")
     controls = parse_assignments(args.control, model.controls, "--control")

@@ -7,14 +7,17 @@ cancels the work not started, writes the points finished so far (CSV, plot, JSON
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 
-from ocp.cli.common import print_json, writable_path
+from ocp.cli.common import checked_plot_path, print_json, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag
 from ocp.core import interrupts
 from ocp.core.errors import InputError, shorten
+
+MAX_WORKERS_PER_CPU = 4
 
 EXECUTORS = ("process", "thread", "dask")
 DASK_CONNECT_TIMEOUT_S = 3.0  # how long to try to reach a Dask scheduler given with --scheduler
@@ -73,6 +76,12 @@ def make_executor(kind: str, workers: int, scheduler: str | None):
     drops the work not started and stops worker processes instead of waiting for them."""
     if workers < 1:
         raise InputError(f"--workers must be at least 1, got {workers}")
+    most = MAX_WORKERS_PER_CPU * (os.cpu_count() or 1)
+    if workers > most and not scheduler:  # a remote Dask cluster's workers are its own
+        raise InputError(
+            f"--workers {workers} is more than {most} ({MAX_WORKERS_PER_CPU} per CPU of this machine): more "
+            "workers than cores only add processes and memory"
+        )
     if scheduler and kind != "dask":
         raise InputError("--scheduler goes with --executor dask")
     if kind == "dask":
@@ -142,7 +151,7 @@ def run(args) -> int:
             "ocp sweep needs at least one swept flag, e.g. --speed 40:60:21 or --altitude 0,1000"
         )
     csv_path = writable_path(args.csv, "--csv")
-    plot_path = writable_path(args.plot, "--plot")
+    plot_path = checked_plot_path(args.plot)
     if args.workers > 1 or args.executor == "dask" or args.scheduler:
         sweep_conditions(model, grid, **kwargs)  # every value checked before workers start
     executor, close = make_executor(args.executor, args.workers, args.scheduler)

@@ -67,21 +67,31 @@ def axis_label(name: str, unit: str) -> str:
     return name if unit in ("", "-") else f"{name} [{unit}]"
 
 
+def image_format(path: str | Path) -> str:
+    """The image format of a plot file from its suffix (PNG without one); InputError for a suffix
+    matplotlib cannot write."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    path = Path(path)
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = path.suffix.lower().lstrip(".")
+    if suffix and suffix not in formats:
+        raise InputError(
+            f"cannot write plot '{shorten(str(path))}': unknown image format '.{shorten(suffix, 20)}'; "
+            f"allowed: {', '.join('.' + f for f in sorted(formats))}"
+        )
+    return suffix or "png"
+
+
 def save_figure(fig, path: str | Path) -> Path:
     """Write ``fig`` to ``path`` (format from the suffix, PNG without one) atomically: a failure
     leaves no file behind. The figure is closed."""
     path = Path(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        formats = fig.canvas.get_supported_filetypes()
-        suffix = path.suffix.lower().lstrip(".")
-        if suffix and suffix not in formats:
-            raise InputError(
-                f"cannot write plot '{shorten(str(path))}': unknown image format '.{shorten(suffix, 20)}'; "
-                f"allowed: {', '.join('.' + f for f in sorted(formats))}"
-            )
+        kind = image_format(path)
         with atomic_path(path, "plot") as temporary:
-            fig.savefig(temporary, dpi=110, format=suffix or "png")
+            fig.savefig(temporary, dpi=110, format=kind)
     except OSError as exc:
         raise InputError(f"cannot write plot '{shorten(str(path))}': {exc.strerror or exc}") from None
     finally:

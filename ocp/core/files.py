@@ -57,6 +57,13 @@ def check_writable(path: str | Path, what: str = "output") -> Path:
         raise InputError(f"{what} '{shown}': folder '{shorten(str(folder))}' is not writable")
     if target.exists() and not os.access(target, os.W_OK):
         raise InputError(f"{what} '{shown}' exists and is not writable")
+    try:  # the permissions say yes; a file made and removed at once says whether one can be (/proc)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".ocp-check-"):
+            pass
+    except OSError as exc:
+        raise InputError(
+            f"{what} '{shown}': cannot create a file in folder '{shorten(str(folder))}' ({exc.strerror or exc})"
+        ) from None
     return path
 
 

@@ -196,7 +196,8 @@ def parse_quantity(text: str | float, si_unit: str | None = None, what: str = "v
         )
     _, dimension = UNITS[suffix]
     if dimension != expected:
-        raise InputError(f"{what}: unit '{suffix}' is a {dimension}, but {own}")
+        article = "an" if dimension[:1] in "aeiou" else "a"
+        raise InputError(f"{what}: unit '{suffix}' is {article} {dimension}, but {own}")
     result = convert_to_si(value, suffix)
     if not math.isfinite(result):
         raise InputError(f"{what}: '{shorten(str(text))}' is not a finite number in {si_unit}")

@@ -8,6 +8,7 @@ over each output step ``dt`` (zero-order hold, as a sampled control system appli
 from __future__ import annotations
 
 import csv
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -208,6 +209,7 @@ def simulate(
     times = np.linspace(0.0, duration, steps + 1)
 
     x0 = model.state_array({} if state is None else state)
+    _check_within_limits(model.states, x0[:, None], "initial state")
     check_initial_altitude(model, x0)
     p = model.parameter_array(parameters)
     hit = model.singularity(x0.reshape(-1, 1))
@@ -215,6 +217,7 @@ def simulate(
         raise InputError(f"simulation cannot start: {hit[1]}")
     dynamics = _dynamics_for(model, backend, compiled)
     u_grid, _ = _control_schedule(model, controls, times[:-1])
+    _check_within_limits(model.controls, u_grid, "control")
 
     start = time.perf_counter()
     if method == "cvodes":
@@ -282,6 +285,26 @@ def _dynamics_for(model: Model, backend: str, compiled) -> ca.Function:
     return dynamics
 
 
+def _check_within_limits(schema, values: np.ndarray, what: str) -> None:
+    """Every row of ``values`` (one column per time) inside its variable's limits (a state the
+    equations do not admit, such as a negative airspeed, or a control past its travel); InputError
+    naming the first that is not."""
+    lower, upper = schema.lower[:, None], schema.upper[:, None]
+    with np.errstate(invalid="ignore"):
+        bad = ~((values >= lower) & (values <= upper))
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad.any(axis=1))[0])
+    var = schema.variables[i]
+    value = values[i][bad[i]][0]
+    shown = f"{value:g} {var.unit}"
+    limits = f"[{var.lower:g}, {var.upper:g}] {var.unit}"
+    if var.unit == "rad":
+        shown += f" ({math.degrees(value):.4g} deg)"
+        limits += f" ([{math.degrees(var.lower):.4g}, {math.degrees(var.upper):.4g}] deg)"
+    raise InputError(f"simulate: {what} {var.name} = {shown} is outside its limits {limits}")
+
+
 def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.ndarray:
     """CVODES over each stretch of constant controls; it restarts where a control jumps, since a
     step across a discontinuity would fail the error test."""
@@ -290,7 +313,8 @@ def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.n
     u = sym.sym("u", len(model.controls))
     pp = sym.sym("p", len(model.parameters))
     dae = {"x": x, "u": u, "p": pp, "ode": dynamics(x, u, pp)}
-    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000}
+    # SUNDIALS' own warnings would print lines on stderr: a failure is reported below instead
+    opts = {"abstol": atol, "reltol": rtol, "max_num_steps": 100000, "disable_internal_warnings": True}
     dt = times[1] - times[0]
     n = u_grid.shape[1]
     jumps = np.flatnonzero(np.any(u_grid[:, 1:] != u_grid[:, :-1], axis=0)) + 1
@@ -308,7 +332,7 @@ def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.n
         except RuntimeError as exc:
             interrupts.raise_if_interrupted()  # a Ctrl-C that CVODES turned into a failure
             raise SolveError(
-                f"CVODES failed after t = {times[a]:.4g} s: {str(exc).splitlines()[-1]}"
+                f"CVODES failed between t = {times[a]:.4g} s and {times[b]:.4g} s: {str(exc).splitlines()[-1]}"
             ) from None
         piece = np.asarray(result["xf"]).reshape(len(x0), length)
         pieces.append(piece)

@@ -231,7 +231,10 @@ def make_condition(model: Model, **values) -> TrimCondition:
         raise InputError(f"trim: a steady turn needs load_factor >= 1, got {out['load_factor']}")
     gamma = out["climb_angle"]
     if gamma != "free" and abs(gamma) >= math.pi / 2:
-        raise InputError(f"trim: climb_angle must be within +-90 deg (rad), got {gamma}")
+        raise InputError(
+            f"trim: climb_angle must be within +-90 deg, got {gamma:g} rad ({math.degrees(gamma):.4g} deg); a "
+            "number without a unit is in rad (write 5deg for degrees)"
+        )
     return TrimCondition(**out)
 
 
