@@ -609,7 +609,7 @@ def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extr
     assert data["complete"] is False and data["interrupted"] is True
     assert 1 <= data["points"] < 900 and data["planned_points"] == 900
     rows = (tmp_path / "out.csv").read_text().splitlines()
-    assert rows[0].startswith("speed,success")
+    assert rows[0].startswith("speed [m/s],success")
     assert len(rows) - 1 == data["points"] >= 1
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
 

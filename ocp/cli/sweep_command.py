@@ -32,7 +32,10 @@ def add_parser(sub) -> None:
     p.add_argument(
         "--scheduler", help="Dask scheduler address (with --executor dask; default a local cluster)"
     )
-    p.add_argument("--csv", help="write one row per grid point to this CSV file")
+    p.add_argument(
+        "--csv",
+        help="write one row per grid point to this CSV file (SI, each column named with its unit: 'state.alpha [rad]')",
+    )
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--plot", help="plot alpha and the trim controls against the first swept variable (PNG)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -102,11 +102,25 @@ class SweepResult:
         rows = self.rows()
         if not rows:
             raise InputError(f"the sweep has no finished point to write to '{shorten(str(path))}'")
+        keys = list(rows[0])
         with atomic_path(path, "CSV file") as temporary, temporary.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            writer.writeheader()
+            writer = csv.DictWriter(fh, fieldnames=keys)
+            writer.writerow(dict(zip(keys, self._csv_header(keys), strict=True)))
             writer.writerows(rows)
         return path
+
+    def _csv_header(self, keys: list[str]) -> list[str]:
+        """The CSV's column names: the row keys with their SI unit (``speed [m/s]``,
+        ``state.alpha [rad]``), a dimensionless value without one."""
+        first = next((p for p in self.points if p.success), self.points[0])
+        units = {**first.units, **CONDITION_UNITS}
+
+        def header(key: str) -> str:
+            name = key.split(".", 1)[1] if key.split(".", 1)[0] in ("state", "controls", "outputs") else key
+            unit = units.get(name, "")
+            return key if unit in ("", "-") else f"{key} [{unit}]"
+
+        return [header(key) for key in keys]
 
     def report(self, units: str | None = None) -> str:
         """The table of points, grid values and controls in the display units ``units`` (``si``,
