@@ -55,3 +55,23 @@ def test_handling_qualities_have_a_report_and_missing_class_is_stated(navion):
     text = rated.handling.report()
     assert text.startswith("MIL-F-8785C class I, category B")
     assert all(c["criterion"] in text for c in rated.handling.criteria)
+
+
+def test_a_divergence_no_mode_criterion_judges_sets_the_verdict():
+    # the F-16 at 502 ft/s at sea level, its nominal c.g. aft of the neutral point (C_m_alpha > 0,
+    # Stevens & Lewis): the short period splits into real roots, one unstable (about +0.1 1/s)
+    f16 = ocp.load_model("f16")
+    result = analyse(f16, ocp.trim(f16, 502 * 0.3048))
+    unstable = [m for m in result.modes if m.time_to_double_s is not None]
+    assert len(unstable) == 1 and unstable[0].name not in ("short_period", "phugoid", "spiral")
+    rows = {c["criterion"]: c for c in result.handling.criteria}
+    divergence = rows[f"divergence ({unstable[0].name})"]
+    assert divergence["level"] == 4 and divergence["values"]["time_to_double_s"] < 55
+    assert result.handling.worst_level == 4
+    text = result.handling.report()
+    assert "worst level 4 (worse than Level 3)" in text and "level None" not in text
+    assert "not judged: short period not oscillatory" in text
+    # an aircraft without a divergence has no such row
+    beaver = ocp.load_model("beaver")
+    stable = analyse(beaver, ocp.trim(beaver, 45.0), aircraft_class="I", category="B")
+    assert not any(c["criterion"].startswith("divergence") for c in stable.handling.criteria)

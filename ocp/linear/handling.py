@@ -50,6 +50,10 @@ def _check(aircraft_class: str, category: str) -> tuple[str, str]:
     return cls, cat
 
 
+#: the modes with a criterion of their own
+JUDGED_MODES = ("short_period", "phugoid", "dutch_roll", "roll", "spiral")
+
+
 @dataclass
 class HandlingQualities:
     """Levels per criterion (MIL-F-8785C) for one aircraft class and flight-phase category."""
@@ -72,10 +76,15 @@ class HandlingQualities:
     def report(self) -> str:
         """The level of every criterion, with the paragraph of MIL-F-8785C it comes from."""
         lines = [
-            f"MIL-F-8785C class {self.aircraft_class}, category {self.category}: worst level {self.worst_level}"
+            f"MIL-F-8785C class {self.aircraft_class}, category {self.category}: worst level "
+            f"{_level_text(self.worst_level)}"
         ]
         for c in self.criteria:
-            lines.append(f"  {c['criterion']:<24} level {c['level']}  ({c['paragraph']})")
+            if c["level"] is None:
+                shown = "not judged: " + c["values"].get("note", "no criterion applies")
+            else:
+                shown = f"level {_level_text(c['level'])}"
+            lines.append(f"  {c['criterion']:<24} {shown}  ({c['paragraph']})")
         return "\n".join(lines)
 
     __str__ = report
@@ -88,6 +97,10 @@ class HandlingQualities:
             "worst_level": self.worst_level,
             "criteria": self.criteria,
         }
+
+
+def _level_text(level: int | None) -> str:
+    return "4 (worse than Level 3)" if level == 4 else str(level)
 
 
 def phugoid_level(damping: float, time_to_double_s: float | None = None) -> int:
@@ -265,4 +278,19 @@ def handling_qualities(
             {"eigenvalue": s.eigenvalue.real, "time_to_double_s": s.time_to_double_s},
             s,
         )
+    # a divergence no criterion above judges (an unstable mode the classification calls "other",
+    # as the real root of a statically unstable airframe): held to the phugoid's Level 3 limit on
+    # its time to double, the only bound the specification puts on a slow divergence
+    limit = spec["phugoid"]["levels"]["3"]["min_time_to_double_s"]
+    for m in analysis:
+        if m.name in JUDGED_MODES or m.time_to_double_s is None:
+            continue
+        add(
+            f"divergence ({m.name})",
+            f"{spec['phugoid']['paragraph']}: Level 3 needs a time to double of {limit:g} s or more",
+            3 if m.time_to_double_s >= limit else 4,
+            {"eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag], "time_to_double_s": m.time_to_double_s,
+             "mode": m.name, "note": m.note},
+            m,
+        )  # fmt: skip
     return HandlingQualities(cls, cat, rows)
