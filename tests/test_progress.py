@@ -214,3 +214,23 @@ def test_passes_expected_from_the_error_decrease():
     assert "did not decrease" in passes_expected([entry(1e-3), entry(1e-2)], 1e-6, 5)
     assert passes_expected([entry(1e-2), entry(1e-7)], 1e-6, 5) == "tolerance met"
     assert passes_expected([entry(1e-2), entry(1e-3)], 1e-6, 0).startswith("refinement limit reached")
+
+
+def test_a_sweep_that_first_builds_the_compiled_trim_says_so(tmp_path, monkeypatch, capsys):
+    import ocp
+    from ocp.cli.app import main
+    from ocp.steady import compiled_trim
+
+    monkeypatch.setenv("OCP_CACHE_DIR", str(tmp_path / "cache"))  # nothing built there
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "auto")
+    beaver = ocp.load_model("beaver")
+    assert compiled_trim.builds_first(beaver, compiled_trim.SWEEP_POINTS_TO_BUILD)
+    assert not compiled_trim.builds_first(beaver, compiled_trim.SWEEP_POINTS_TO_BUILD - 1)  # no build
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "0")
+    assert not compiled_trim.builds_first(beaver, compiled_trim.SWEEP_POINTS_TO_BUILD)
+    # the command says it before its progress bar (the build takes seconds); --quiet does not
+    monkeypatch.setattr(compiled_trim, "builds_first", lambda model, count: True)
+    assert main(["sweep", "beaver", "--speed", "40,45"]) == 0
+    assert "building the compiled trim of beaver first" in capsys.readouterr().err
+    assert main(["sweep", "beaver", "--speed", "40,45", "--quiet"]) == 0
+    assert "building" not in capsys.readouterr().err

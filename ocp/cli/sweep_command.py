@@ -7,6 +7,7 @@ cancels the work not started, writes the points finished so far (CSV, plot, JSON
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
@@ -145,6 +146,7 @@ def _dask_executor(workers: int, scheduler: str | None):
 
 def run(args) -> int:
     from ocp.core.registry import load_model
+    from ocp.steady.compiled_trim import builds_first
     from ocp.steady.sweeping import SweepInterrupted, sweep, sweep_conditions
 
     model = load_model(args.model)
@@ -159,6 +161,11 @@ def run(args) -> int:
         sweep_conditions(model, grid, **kwargs)  # every value checked before workers start
     executor, close = make_executor(args.executor, args.workers, args.scheduler)
     progress = None if args.quiet else ProgressBar()
+    if progress is not None and builds_first(model, math.prod(len(v) for v in grid.values())):
+        sys.stderr.write(
+            f"building the compiled trim of {model.label} first (once for this model and version of ocp; "
+            "a few seconds)\n"
+        )
     interrupted = None
     try:
         result = sweep(model, grid, executor=executor, progress=progress, **kwargs)

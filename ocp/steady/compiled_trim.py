@@ -176,6 +176,20 @@ def _path(model: Model, state: dict) -> Path | None:
     return state["path"]
 
 
+def builds_first(model: Model, count: int) -> bool:
+    """Whether ``count`` trims of ``model`` (a sweep) start by building its compiled trim: it is
+    used, not loaded yet, and its library not in the cache."""
+    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
+    if mode in ("0", "off", "no", "false") or count < SWEEP_POINTS_TO_BUILD:
+        return False
+    state = cached(model, "compiled_trim_state", dict)
+    if state.get("library") is not None or state.get("failed"):
+        return False
+    with _LIBRARY_LOCK:
+        path = _path(model, state)
+    return path is not None and not path.exists()
+
+
 def prepare_for_many(model: Model, count: int) -> None:
     """``count`` trims are about to follow: from SWEEP_POINTS_TO_BUILD on, let the next
     :func:`compiled_trim` build at once."""
