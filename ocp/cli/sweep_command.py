@@ -162,6 +162,7 @@ def run(args) -> int:
     executor, close = make_executor(args.executor, args.workers, args.scheduler)
     progress = None if args.quiet else ProgressBar()
     if progress is not None and builds_first(model, math.prod(len(v) for v in grid.values())):
+        sweep_conditions(model, grid, **kwargs)  # a grid it refuses is refused before the note
         sys.stderr.write(
             f"building the compiled trim of {model.label} first (once for this model and version of ocp; "
             "a few seconds)\n"
