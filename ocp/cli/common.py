@@ -55,21 +55,20 @@ def writable_path(text: str | None, what: str) -> Path | None:
 
 def print_text(*lines: str) -> None:
     """A command's text report on stdout, written whole as :func:`print_json` writes JSON."""
-    from ocp.core import interrupts
-
-    text = "".join(line + "\n" for line in lines)
-    with interrupts.deferred(second_passes=True):
-        sys.stdout.write(text)
-        sys.stdout.flush()
+    _write_whole("".join(line + "\n" for line in lines))
 
 
 def print_json(obj) -> None:
     """``obj`` as strict JSON on stdout (non-finite numbers become null, listed under
     ``non_finite``), written whole: a signal meanwhile waits until it is (a second one, should
     stdout's reader not read, interrupts at once)."""
+    _write_whole(json_text(obj) + "\n")
+
+
+def _write_whole(text: str) -> None:
+    """``text`` on stdout with a signal held until it is out (a second one interrupts at once)."""
     from ocp.core import interrupts
 
-    text = json_text(obj) + "\n"
     with interrupts.deferred(second_passes=True):
         sys.stdout.write(text)
         sys.stdout.flush()
