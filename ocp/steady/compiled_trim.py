@@ -124,8 +124,8 @@ def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim |
     """The model's compiled trim (per thread) if it offers ``kind`` and may be used now: already in
     the cache on disk, or built now when the model has been trimmed often enough in this process.
     With ``build`` False: only if loaded or in the cache, and this call is not counted as a use."""
-    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
-    if mode in ("0", "off", "no", "false"):
+    mode = _mode()
+    if mode == "off":
         return None
     state = cached(model, "compiled_trim_state", dict)
     loaded = state.get(threading.get_ident())
@@ -169,6 +169,12 @@ def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim |
 _LIBRARY_LOCK = threading.RLock()
 
 
+def _mode() -> str:
+    """``OCP_COMPILED_TRIM`` as read: ``off`` for 0, off, no, false; else its text (``auto``, ``1``)."""
+    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
+    return "off" if mode in ("0", "off", "no", "false") else mode
+
+
 def _path(model: Model, state: dict) -> Path | None:
     """:func:`library_path`, found once per model (its fingerprint reads the package's sources)."""
     if "path" not in state:
@@ -179,8 +185,7 @@ def _path(model: Model, state: dict) -> Path | None:
 def builds_first(model: Model, count: int) -> bool:
     """Whether ``count`` trims of ``model`` (a sweep) start by building its compiled trim: it is
     used, not loaded yet, and its library not in the cache."""
-    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
-    if mode in ("0", "off", "no", "false") or count < SWEEP_POINTS_TO_BUILD:
+    if _mode() == "off" or count < SWEEP_POINTS_TO_BUILD:
         return False
     state = cached(model, "compiled_trim_state", dict)
     if state.get("library") is not None or state.get("failed"):
