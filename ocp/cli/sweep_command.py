@@ -12,7 +12,7 @@ import os
 import sys
 import time
 
-from ocp.cli.common import checked_plot_path, print_json, writable_path
+from ocp.cli.common import checked_plot_path, print_json, print_text, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag
 from ocp.core import interrupts
@@ -28,7 +28,12 @@ def add_parser(sub) -> None:
     p = sub.add_parser("sweep", help="trim over a grid of conditions or parameters")
     p.add_argument("model", help="model name (see 'ocp models')")
     add_condition_arguments(p, grid=True)
-    p.add_argument("--workers", type=int, default=1, help="parallel workers (default 1: in this process)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        help=f"parallel workers (default 1: in this process; at most {MAX_WORKERS_PER_CPU} per CPU, unless on a Dask scheduler)",
+    )
     p.add_argument("--executor", choices=EXECUTORS, default="process", help="kind of parallel workers")
     p.add_argument(
         "--scheduler", help="Dask scheduler address (with --executor dask; default a local cluster)"
@@ -190,9 +195,7 @@ def run(args) -> int:
         if args.json:
             print_json(result.to_dict())
         else:
-            print(result.report())
-            for label, path in written:
-                print(f"{label}: {path}")
+            print_text(result.report(), *(f"{label}: {path}" for label, path in written))
     if interrupted is not None:
         kept = f"kept the {len(result.points)} of {result.planned} points finished"
         files = ", ".join(str(path) for _, path in written)
