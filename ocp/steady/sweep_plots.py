@@ -39,7 +39,7 @@ from ocp.steady.condition import CONDITION_UNITS
 FAILED = {"marker": "x", "color": "red", "ms": 7, "mew": 1.8, "ls": "none"}
 FAILED_LABEL = "failed to trim (red x)"
 OUTSIDE_LABEL = "outside the data envelope (hollow)"
-MAX_LEGEND_LINES = 10  # more lines than this: coloured by the second swept variable
+MAX_LEGEND_LINES = 10  # more lines than this: coloured by a swept variable (_line_styles)
 LINE_STYLES = ("-", "--", ":", "-.")
 COLOUR_BAR_IN = 0.85  # in: the colour bar with its ticks and label, under the panels
 
@@ -79,13 +79,14 @@ def sweep_figure(result, controls=None):
     marker_size = 4 if scale is None else 2.5
     # the points line by line; a point's x, verdict and colour are the same in every panel
     order = [k for idx in groups.values() for k in idx]
-    ends = list(itertools.pairwise(np.cumsum([0] + [len(idx) for idx in groups.values()])))
+    sizes = [len(idx) for idx in groups.values()]
+    ends = list(itertools.pairwise(np.cumsum([0, *sizes])))
     xs = display(np.array([result.grid_values[k][x_name] for k in order]), x_unit, x_name)[0]
     trimmed = np.array([result.points[k].success for k in order])
     outside = trimmed & np.array([result.points[k].within_envelope is False for k in order])
     inside = trimmed & ~outside
     colours = np.array([to_rgba(colour) for colour, _ in styles])
-    point_colours = np.repeat(colours, [len(idx) for idx in groups.values()], axis=0)
+    point_colours = np.repeat(colours, sizes, axis=0)
     any_outside, any_failed = bool(outside.any()), not trimmed.all()
     for ax, panel in zip(axes.flat, panels, strict=False):
         unit = first.units.get(panel, "-")
