@@ -95,6 +95,7 @@ def test_a_condition_ocp_trim_refuses_is_no_trim_in_c_either(generated):
         "no speed": (0.0, 0.0, 0.0, 0.0, 0.0),
         "above the atmosphere model": (V, 90_000.0, 0.0, 0.0, 0.0),
         "a climb angle of 100 deg": (V, 0.0, 100 * DEG, 0.0, 0.0),
+        "a climb angle of 90 deg (the open end)": (V, 0.0, math.pi / 2, 0.0, 0.0),
         "a heading of 7 rad": (V, 0.0, 0.0, 0.0, 7.0),
         "a turn rate that is not a number": (V, 0.0, 0.0, float("nan"), 0.0),
     }

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 
 import pytest
 
@@ -15,7 +16,14 @@ from ocp.cli.parser import OneLineParser
 from ocp.core.errors import InputError, UnknownNameError
 from ocp.core.units import parse_quantity
 from ocp.scenario.values import TRIM_KEYS, TRIM_OTHER
-from ocp.steady.condition import CONDITION_NAMES, TrimCondition, cli_flag
+from ocp.steady.condition import (
+    CONDITION_NAMES,
+    NUMBER_FIELDS,
+    TrimCondition,
+    cli_flag,
+    inside_range,
+    make_condition,
+)
 
 FIELD_NAMES = [f.name for f in dataclasses.fields(TrimCondition)]
 
@@ -110,3 +118,44 @@ def test_sweep_grid_names_follow_the_declaration(beaver):
     result = ocp.sweep(beaver, {"speed": [40.0, 45.0]}, altitude=300.0)
     assert [p.condition.speed for p in result.points] == [40.0, 45.0]
     assert json.dumps(result.to_dict(), allow_nan=False)
+
+
+def _ends(f):
+    """Values at, just inside and just outside each end of a numeric field's range."""
+    lo, hi = f.metadata["limits"]
+    out = [0.0, 1.0, -1.0]
+    for end in (lo, hi):
+        if math.isfinite(end):
+            step = max(abs(end), 1.0) * 1e-9
+            out += [end, end - step, end + step]
+    return out
+
+
+@pytest.mark.parametrize("f", NUMBER_FIELDS, ids=lambda f: f.name)
+def test_a_sweep_checks_each_grid_value_as_trim_would(beaver, f):
+    """A sweep that varies only conditions checks each grid value by its field's range alone; the
+    values it refuses, and its messages, are those of the whole condition check."""
+    base = {"speed": 45.0}
+    for value in _ends(f):
+        try:
+            make_condition(beaver, **{**base, f.name: value})
+            refused = None
+        except InputError as exc:
+            refused = str(exc)
+        try:
+            ocp.sweep(beaver, {f.name: [value]}, **({} if f.name == "speed" else base))
+            swept = None
+        except InputError as exc:
+            swept = str(exc)
+        assert swept == refused, (f.name, value)
+
+
+def test_a_range_rule_has_its_open_ends_in_the_generated_status():
+    import casadi as ca
+
+    for f in NUMBER_FIELDS:
+        x = ca.SX.sym("x")
+        rule = ca.Function("rule", [x], [inside_range(f.name, x)])
+        for value in _ends(f):
+            assert bool(rule(value)) == inside_range(f.name, value), (f.name, value)
+        assert not bool(rule(float("nan"))) and not inside_range(f.name, float("nan"))

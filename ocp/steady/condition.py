@@ -15,6 +15,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+import casadi as ca
+import numpy as np
+
 from ocp.core.errors import InputError, UnknownNameError, shorten
 from ocp.core.limits import LOAD_FACTOR_MAX, PLAUSIBLE_FACTOR, RATE_MAX, SPEED_MAX
 from ocp.core.model import Model
@@ -30,9 +33,13 @@ def _number(
     default: float | None = None,
     words: tuple[str, ...] = (),
     limits: tuple[float, float] = (-math.inf, math.inf),
+    open_ends: tuple[bool, bool] = (False, False),
 ) -> Any:
-    """A numeric condition; ``limits`` is the closed range a value given must lie in (SI)."""
-    meta = {"kind": "number", "unit": unit, "help": help, "words": words, "limits": limits}
+    """A numeric condition; ``limits`` is the range a value given must lie in (SI), each end
+    included unless ``open_ends`` excludes it. The range is the only rule on one value: a sweep
+    checks each grid value by it alone (:func:`checked_number`), the generated trim's status by it
+    (:func:`ocp.steady.symbolic_trim`)."""
+    meta = {"kind": "number", "unit": unit, "help": help, "words": words, "limits": limits, "open": open_ends}
     return field(default=default, metadata=meta)
 
 
@@ -41,13 +48,21 @@ class TrimCondition:
     """A steady flight condition (SI units, rad). ``None`` means "not given"."""
 
     speed: float = _number(
-        "m/s", "true airspeed, m/s or with a unit (250kt, 502ft/s)", limits=(0.0, SPEED_MAX)
+        "m/s",
+        "true airspeed, m/s or with a unit (250kt, 502ft/s)",
+        limits=(0.0, SPEED_MAX),
+        open_ends=(True, False),
     )
     altitude: float = _number(
         "m", "altitude, m or with a unit (2000ft)", 0.0, limits=(ALTITUDE_MIN, ALTITUDE_MAX)
     )
     climb_angle: float | str = _number(
-        "rad", "flight-path angle, rad (3deg), or 'free' (the model's climb control held)", 0.0, ("free",)
+        "rad",
+        "flight-path angle, rad (3deg), or 'free' (the model's climb control held)",
+        0.0,
+        ("free",),
+        limits=(-_QUARTER, _QUARTER),
+        open_ends=(True, True),
     )
     turn_rate: float | None = _number(
         "rad/s", "coordinated turn rate, rad/s (3deg/s), + right", limits=(-RATE_MAX, RATE_MAX)
@@ -143,6 +158,7 @@ class TrimCondition:
 
 CONDITION_FIELDS = fields(TrimCondition)
 NUMBER_FIELDS = tuple(f for f in CONDITION_FIELDS if f.metadata["kind"] == "number")
+_NUMBER_FIELD = {f.name: f for f in NUMBER_FIELDS}
 #: condition name -> SI unit of every numeric condition (the names a sweep grid may vary)
 CONDITION_UNITS: dict[str, str] = {f.name: f.metadata["unit"] for f in NUMBER_FIELDS}
 #: every keyword of ocp.trim's condition (TOML keys, JSON keys)
@@ -204,7 +220,7 @@ def make_condition(model: Model, **values) -> TrimCondition:
         value = values.get(f.name, f.default)
         kind = f.metadata["kind"]
         if kind == "number":
-            out[f.name] = _checked_number(f, value)
+            out[f.name] = _checked(f, value)
         elif kind == "choice":
             if value not in f.metadata["choices"]:
                 raise UnknownNameError(f.name.replace("_", " "), str(value), list(f.metadata["choices"]))
@@ -218,8 +234,6 @@ def make_condition(model: Model, **values) -> TrimCondition:
     _check_fixed_controls(model, dict(out["fix"]), out["enforce_limits"])
     if out["speed"] is None:
         raise InputError("trim: give a speed (m/s)")
-    if out["speed"] <= 0:
-        raise InputError(f"trim: speed must be positive (m/s), got {out['speed']}")
     given = [n for n in ("turn_rate", "bank", "load_factor") if out[n] is not None]
     if len(given) > 1:
         raise InputError(f"trim: give one of turn_rate, bank, load_factor, not {' and '.join(given)}")
@@ -227,14 +241,6 @@ def make_condition(model: Model, **values) -> TrimCondition:
         out[n] is not None for n in ("turn_rate", "load_factor", "pull_up_rate")
     ):
         raise InputError("trim: a steady roll cannot be combined with a turn or pull-up")
-    if out["load_factor"] is not None and out["load_factor"] < 1.0:
-        raise InputError(f"trim: a steady turn needs load_factor >= 1, got {out['load_factor']}")
-    gamma = out["climb_angle"]
-    if gamma != "free" and abs(gamma) >= math.pi / 2:
-        raise InputError(
-            f"trim: climb_angle must be within +-90 deg, got {gamma:g} rad ({math.degrees(gamma):.4g} deg); a "
-            "number without a unit is in rad (write 5deg for degrees)"
-        )
     return TrimCondition(**out)
 
 
@@ -248,7 +254,26 @@ def replaced(cond: TrimCondition, values: Mapping[str, Any]) -> TrimCondition:
     return out
 
 
-def _checked_number(f, value):
+def checked_number(name: str, value):
+    """``value`` of the numeric condition ``name`` as :func:`make_condition` accepts it (a float,
+    None, or one of the field's words); InputError when outside the field's range. A value's range
+    is the only rule that looks at it alone: the others look at which conditions are given."""
+    return _checked(_NUMBER_FIELD[name], value)
+
+
+def inside_range(name: str, value) -> bool:
+    """Whether a numeric ``value`` lies in the range of condition ``name`` (False for NaN); works on
+    CasADi expressions too (a 0/1 expression)."""
+    f = _NUMBER_FIELD[name]
+    (lo, hi), (open_lo, open_hi) = f.metadata["limits"], f.metadata["open"]
+    above = value > lo if open_lo else value >= lo
+    below = value < hi if open_hi else value <= hi
+    if isinstance(above, bool | np.bool_):
+        return bool(above and below)
+    return ca.logic_and(above, below)
+
+
+def _checked(f, value):
     if value is None or value in f.metadata["words"]:
         return value
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
@@ -257,20 +282,33 @@ def _checked_number(f, value):
             f"trim: {f.name} must be a finite number ({f.metadata['unit']}){words}, got {shorten(repr(value))}"
         )
     value = float(value)
-    lo, hi = f.metadata["limits"]
-    if not lo <= value <= hi:
-        unit = f.metadata["unit"]
-        shown = f"{value:g} {unit}"
-        allowed = f"{lo:g} to {hi:g} {unit}"
-        if unit.startswith("rad"):
-            deg = unit.replace("rad", "deg")
-            if abs(value) < 1e300:
-                shown += f" ({math.degrees(value):g} {deg})"
-            allowed = f"{math.degrees(lo):g} to {math.degrees(hi):g} {deg}"
-        if f.name == "altitude":
-            allowed += " (the ISA 1976 atmosphere model)"
-        raise InputError(f"trim: {f.name} = {shown} is outside the allowed range {allowed}")
+    if not inside_range(f.name, value):
+        raise InputError(_range_message(f, value))
     return value
+
+
+def _range_message(f, value: float) -> str:
+    """ "trim: speed = 0 m/s is outside the allowed range 0 to 343 m/s (0 itself excluded)", with
+    angles also in degrees and a hint where the number was meant in degrees."""
+    (lo, hi), (open_lo, open_hi), unit = f.metadata["limits"], f.metadata["open"], f.metadata["unit"]
+    unit = "" if unit == "-" else f" {unit}"
+    shown, ends, scale = f"{value:g}{unit}", (lo, hi), 1.0
+    if unit.startswith(" rad"):
+        unit, scale = unit.replace("rad", "deg"), math.degrees(1.0)
+        if abs(value) < 1e300:
+            shown += f" ({value * scale:g}{unit})"
+    allowed = f"{lo * scale:g} to {hi * scale:g}{unit}"
+    excluded = [f"{end * scale:g}" for end, out in zip(ends, (open_lo, open_hi), strict=True) if out]
+    if len(excluded) == 2:
+        allowed += " (the ends excluded)"
+    elif excluded:
+        allowed += f" ({excluded[0]} itself excluded)"
+    if f.name == "altitude":
+        allowed += " (the ISA 1976 atmosphere model)"
+    message = f"trim: {f.name} = {shown} is outside the allowed range {allowed}"
+    if scale != 1.0 and abs(value) >= 2.0 and inside_range(f.name, math.radians(value)):
+        message += f"; a number without a unit is in {f.metadata['unit']} (write {value:g}deg for degrees)"
+    return message
 
 
 def _check_fixed_controls(model: Model, fixed: dict[str, float], enforce_limits: bool) -> None:

@@ -34,7 +34,7 @@ from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.steady.batch import BLOCK, solve_conditions
 from ocp.steady.compiled_trim import prepare_for_many
-from ocp.steady.condition import CONDITION_UNITS, make_condition, replaced
+from ocp.steady.condition import CONDITION_UNITS, checked_number, make_condition, replaced
 from ocp.steady.result import TrimPoint
 from ocp.steady.sweep_parallel import run_pieces, stop_requested
 
@@ -320,14 +320,11 @@ def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condit
 
     if not all(name in CONDITION_UNITS for name in grid):  # parameters or controls vary
         return grid, grid_values, [checked(values) for values in grid_values]
-    # Only condition values vary, and a condition's checks see one value at a time (ranges) or
-    # which values are given (the same at every point): each grid value is checked once, beside the
-    # first point's others, and every point is the first one with its own values.
+    # Only condition values vary, and a condition's checks see one value at a time (its range) or
+    # which values are given (the same at every point): the first point is checked whole, every
+    # other grid value by its range, and every point is the first one with its own values.
     first = checked(grid_values[0])
-    checked_values = {
-        name: {v: getattr(checked({**grid_values[0], name: v}), name) for v in values}
-        for name, values in grid.items()
-    }
+    checked_values = {name: {v: checked_number(name, v) for v in values} for name, values in grid.items()}
     conditions = [
         replaced(first, {name: checked_values[name][v] for name, v in values.items()})
         for values in grid_values

@@ -32,7 +32,7 @@ import numpy as np
 from ocp.core.errors import ModelError
 from ocp.core.model import Model
 from ocp.physics.atmosphere import G0
-from ocp.steady.condition import NUMBER_FIELDS, make_condition
+from ocp.steady.condition import inside_range, make_condition
 from ocp.steady.guess import SCAN_POINTS
 from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 
@@ -200,16 +200,13 @@ def nlp_derivative_functions(model: Model, name: str, straight: bool = False) ->
 
 
 def _valid_condition(c, straight: bool):
-    """1 where the condition ``c`` lies in the ranges :func:`ocp.steady.condition.make_condition`
-    accepts: each number inside its field's limits (not NaN), the speed positive, the climb angle
-    within +-90 deg (the straight kind ignores the turn rate)."""
-    limits = {f.name: f.metadata["limits"] for f in NUMBER_FIELDS}
-    valid = ca.logic_and(c[0] > 0, ca.fabs(c[2]) < math.pi / 2)
+    """1 where each number of the condition ``c`` lies in its field's range, as
+    :func:`ocp.steady.condition.make_condition` accepts it (0 for NaN; the straight kind ignores the
+    turn rate)."""
+    valid = 1
     for k, name in enumerate(CONDITION):
-        if straight and name == "turn_rate":
-            continue
-        lo, hi = limits[name]
-        valid = ca.logic_and(valid, ca.logic_and(c[k] >= lo, c[k] <= hi))
+        if not (straight and name == "turn_rate"):
+            valid = ca.logic_and(valid, inside_range(name, c[k]))
     return valid
 
 
