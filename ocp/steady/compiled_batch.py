@@ -1,9 +1,9 @@
 """A block of sweep conditions on the compiled trim (:mod:`ocp.steady.compiled_trim`), side by side.
 
 The conditions of one compiled kind share mapped calls: one of the physics guess for the block,
-one of the Newton step per iteration (each point still follows exactly its own iteration, halvings
-and stop, as :func:`ocp.steady.newton.newton_steps` would take it alone), one of the steady
-residuals (CasADi, as for a single trim) and one of the outputs. Each point is then judged as a
+one of the generated Newton iterations (:func:`ocp.steady.newton.newton_function`: each point
+follows its own iterations, halvings and stop, as in its single trim), one of the steady residuals
+(CasADi, as for a single trim) and one of the outputs. Each point is then judged as a
 single trim is (:func:`ocp.steady.solver.compiled_attempt`), the block's numbers at once; a point
 the compiled path does not solve comes back as None, for the Python path.
 """
@@ -21,7 +21,7 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_vector, covered_kind
-from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
+from ocp.steady.newton import TARGET
 from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
 from ocp.steady.solver import Prepared, _trim_point, compiled_setups
@@ -77,38 +77,11 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     PARS = np.vstack([P, np.ones((1, n))])
     free = LB[:, 0] != UB[:, 0]
     guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind), n)
-    step = _mapped(fast, f"step_{kind}", lambda: fast.external("step", kind), n)
+    newton = _mapped(fast, f"newton_{kind}", lambda: fast.external("newton", kind), n)
     starts = np.clip(guess(C, P)[0].reshape(-1, n, order="F"), LB, UB)
-    Z = starts / scale[:, None]
-
-    def evaluate(Zk):
-        norm, dz = step(Zk, PARS)
-        return np.asarray(norm).reshape(-1).copy(), dz.reshape(-1, n, order="F").copy()
-
-    N, DZ = evaluate(Z)
-    iterations = np.zeros(n, dtype=int)
-    failed = np.zeros(n, dtype=bool)
-    active = N > TARGET
-    for _ in range(MAX_ITERATIONS):
-        if not active.any():
-            break
-        iterations[active] += 1
-        failed |= active & ~np.all(np.isfinite(DZ), axis=0)
-        pending = active & ~failed
-        factor = np.ones(n)
-        for _ in range(MAX_HALVINGS):
-            if not pending.any():
-                break
-            trial = Z.copy()
-            trial[np.ix_(free, pending)] += factor[pending] * DZ[:, pending]
-            Nt, DZt = evaluate(trial)
-            with np.errstate(invalid="ignore"):
-                better = pending & np.isfinite(Nt) & (Nt < N)
-            Z[:, better], N[better], DZ[:, better] = trial[:, better], Nt[better], DZt[:, better]
-            pending &= ~better
-            factor[pending] *= 0.5
-        failed |= pending  # no halving reduced the residual
-        active = (N > TARGET) & ~failed
+    Z, N, iterations, failed = newton(starts / scale[:, None], PARS)
+    Z, N = Z.reshape(-1, n, order="F").copy(), N.ravel().copy()
+    iterations, failed = iterations.ravel().astype(int), failed.ravel() != 0
     lbs, ubs = LB / scale[:, None], UB / scale[:, None]
     inside = np.all((Z[free] > lbs[free]) & (Z[free] < ubs[free]), axis=0)
     converged = ~failed & (N <= TARGET) & inside

@@ -1,9 +1,9 @@
 """The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
 Newton step of the trim NLP (residuals, exact Jacobian, QR solve), the NLP's IPOPT derivatives
 (gradient, constraint Jacobian, Lagrangian Hessian) and the model's outputs, built as C once per
-model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the same damped Newton
-iterations (:func:`ocp.steady.newton.newton_steps`) on compiled functions instead of CasADi's
-virtual machine, and IPOPT, where a covered condition needs it, the same iterations on compiled
+model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the damped Newton
+iterations of the Python path (:func:`ocp.steady.newton.newton_function`: the whole loop, one call)
+on compiled functions instead of CasADi's virtual machine, and IPOPT, where a covered condition needs it, the same iterations on compiled
 derivatives.
 
 What it covers: level, climbing and turning flight at a given climb angle (``speed``,
@@ -40,6 +40,7 @@ from ocp.core.errors import CodegenError, ModelError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.condition import TrimCondition
+from ocp.steady.newton import newton_function
 from ocp.steady.problem import IPOPT_OPTIONS
 from ocp.steady.symbolic_trim import guess_function, nlp_derivative_functions, square_problem, step_function
 
@@ -78,8 +79,8 @@ def condition_vector(cond: TrimCondition) -> np.ndarray:
 
 class CompiledTrim:
     """The loaded library: per kind the physics guess ``guess(kind, condition, p) -> z0`` (SI),
-    the Newton step ``step[kind](z_scaled, pars) -> (norm, dz)`` (:func:`ocp.steady.newton.
-    newton_steps` reads its buffers at once) and the IPOPT solver of the kind's NLP with compiled
+    the Newton iterations ``newton[kind](z0_scaled, pars) -> (z, norm, iterations, failed)``
+    (:func:`ocp.steady.newton.newton_function`) and the IPOPT solver of the kind's NLP with compiled
     derivatives (:meth:`ipopt`), and the model's ``outputs(x, u, p)``, each compiled from the same
     expressions as the Python path's functions."""
 
@@ -89,7 +90,7 @@ class CompiledTrim:
         self._outputs_name = outputs
         load = lambda name: BufferedFunction(ca.external(name, str(library)))  # noqa: E731
         self._guess = {kind: load(f"{name}_guess") for kind, name in names.items()}
-        self.step = {kind: load(f"{name}_step") for kind, name in names.items()}
+        self.newton = {kind: load(f"{name}_newton") for kind, name in names.items()}
         self._outputs = load(outputs)
 
     def ipopt(self, kind: str, problem) -> ca.Function:
@@ -109,7 +110,7 @@ class CompiledTrim:
         return tuple(self._guess)
 
     def external(self, role: str, kind: str | None = None) -> ca.Function:
-        """The library's Function of ``role`` ("guess" or "step" of a kind, or "outputs")."""
+        """The library's Function of ``role`` ("guess", "step" or "newton" of a kind, or "outputs")."""
         name = self._outputs_name if role == "outputs" else f"{self._names[kind]}_{role}"
         return ca.external(name, str(self.library))
 
@@ -302,9 +303,11 @@ def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function,
             continue
         guess = guess_function(model, f"{name}_guess", straight)
         step = step_function(model, f"{name}_step", straight)
+        _, _, lbx, ubx = square_problem(model, straight)
+        newton = newton_function(step, lbx != ubx, f"{name}_newton")
         derivatives = nlp_derivative_functions(model, name, straight)
-        functions += [guess, step, *derivatives]
-        pairs += [(guess, guess), (step, step)]
+        functions += [guess, step, newton, *derivatives]
+        pairs += [(guess, guess), (step, step), (newton, newton)]
         pairs += [(f, f) for f in derivatives]  # the compiled against CasADi's own evaluation
     outputs = _renamed(model.output_function, _outputs_name(model))
     functions.append(outputs)
@@ -334,8 +337,10 @@ def _check(library: Path, pairs, model: Model) -> None:
             if name.endswith("_guess"):
                 args = [condition, p]
                 guesses[name[: -len("_guess")]] = (reference, condition)
-            elif name.endswith("_step") or "_nlp_" in name:
-                prefix = name[: -len("_step")] if name.endswith("_step") else name.split("_nlp_")[0]
+            elif name.endswith(("_step", "_newton")) or "_nlp_" in name:
+                prefix = (
+                    name.rsplit("_", 1)[0] if name.endswith(("_step", "_newton")) else name.split("_nlp_")[0]
+                )
                 guess, _ = guesses[prefix]
                 z0 = np.asarray(guess(condition, p)).ravel()
                 scale = np.maximum(np.abs(z0), 1e-3)

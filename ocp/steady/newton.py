@@ -10,9 +10,9 @@ the IPOPT NLP, which also handles limits and non-square conditions.
 
 from __future__ import annotations
 
-import math
 import time
 
+import casadi as ca
 import numpy as np
 
 from ocp.core.cache import cached
@@ -66,31 +66,91 @@ def newton_solve(problem, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pars
     return z, iterations, bool(norm <= TARGET and inside), time.perf_counter() - start
 
 
-def newton_steps(step, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pars: np.ndarray):
-    """:func:`newton_solve` with the step computed by ``step(z, pars) -> (norm, dz)`` (the
-    compiled one of :mod:`ocp.steady.compiled_trim`, for the free unknowns of ``lbx != ubx``):
-    the same iteration, halvings and acceptance, one call per trial point."""
+def compiled_newton(newton, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pars: np.ndarray):
+    """:func:`newton_solve`'s ``(z, iterations, converged, seconds)`` by the generated loop
+    ``newton(z0, pars) -> (z, norm, iterations, failed)`` (:func:`newton_function`, buffered)."""
     start = time.perf_counter()
+    z, norm, iterations, failed = newton(z0, pars)
     free = lbx != ubx
-    z = z0.copy()
-    norm, dz = step(z, pars)
-    norm, dz = float(norm[0]), dz.copy()
-    iterations = 0
-    while norm > TARGET and iterations < MAX_ITERATIONS:
-        iterations += 1
-        if not all(map(math.isfinite, dz.tolist())):
-            return z, iterations, False, time.perf_counter() - start
-        scale = 1.0
-        for _ in range(MAX_HALVINGS):
-            trial = z.copy()
-            trial[free] += scale * dz
-            trial_norm, trial_dz = step(trial, pars)
-            trial_norm = float(trial_norm[0])
-            if math.isfinite(trial_norm) and trial_norm < norm:
-                break
-            scale *= 0.5
-        else:
-            return z, iterations, False, time.perf_counter() - start
-        z, norm, dz = trial, trial_norm, trial_dz.copy()
+    z = z.copy()
     inside = bool(((z[free] > lbx[free]) & (z[free] < ubx[free])).all())
-    return z, iterations, bool(norm <= TARGET and inside), time.perf_counter() - start
+    converged = not failed[0] and bool(norm[0] <= TARGET) and inside
+    return z, int(iterations[0]), converged, time.perf_counter() - start
+
+
+def newton_function(step: ca.Function, free: np.ndarray, name: str) -> ca.Function:
+    """``name(z0, pars) -> (z, norm, iterations, failed)``: the loop of :func:`newton_solve` on
+    ``step(z, pars) -> (norm, dz)`` (the Newton step of the free unknowns ``free``, QR) as one
+    Function, for generated code: the same iterations, halvings and stops. ``failed`` is 1 where
+    the loop stops early (a step not finite, or no halving reducing the residual); converged is
+    ``not failed and norm <= TARGET`` with ``z`` inside the bounds (:func:`compiled_newton`).
+
+    Written out as nested branches, each taken only as far as the loop goes: level k (k
+    iterations made) stops or searches along its step and hands the accepted point to level k + 1;
+    halving k tries the scale 0.5**k and, unless the residual fell, halving k + 1. No iteration or
+    halving is evaluated that the loop would not make, and nothing is copied for those it skips."""
+    nz, nf, npar = free.size, int(free.sum()), step.size1_in(1)
+
+    def inputs():
+        return ca.MX.sym("z", nz), ca.MX.sym("norm"), ca.MX.sym("dz", nf), ca.MX.sym("pars", npar)
+
+    def branch(label, condition, when_true, when_false, args):
+        """``when_true(*args)`` if ``condition`` else ``when_false(*args)``, only the one taken."""
+        return ca.Function.if_else(label, when_true, when_false)(condition, *args)
+
+    search = _halving_search(step, free, name, inputs)
+    z, norm, dz, pars = inputs()
+    level = ca.Function(f"{name}_level{MAX_ITERATIONS}", [z, norm, dz, pars], [z, norm, MAX_ITERATIONS, 0])
+    for k in reversed(range(MAX_ITERATIONS)):
+        z, norm, dz, pars = inputs()
+        found, tz, tn, tdz = search(z, norm, dz, pars)
+        a = [ca.MX.sym("found"), ca.MX.sym("tz", nz), ca.MX.sym("tn"), ca.MX.sym("tdz", nf), *inputs()]
+        onward = ca.Function(f"{name}_onward{k}", a, level(a[1], a[2], a[3], a[7]))
+        stuck = ca.Function(f"{name}_stuck{k}", a, [a[4], a[5], k + 1, 1])  # no halving helped
+        searched = ca.Function(f"{name}_searched{k}", [z, norm, dz, pars],
+                               branch(f"{name}_after{k}", found, onward, stuck, [found, tz, tn, tdz, z, norm, dz, pars]))  # fmt: skip
+        args = inputs()
+        not_finite = ca.Function(f"{name}_not_finite{k}", list(args), [args[0], args[1], k + 1, 1])
+        args = inputs()
+        go = ca.Function(f"{name}_go{k}", list(args),
+                         branch(f"{name}_finite{k}", _finite(args[2]), searched, not_finite, args))  # fmt: skip
+        args = inputs()
+        stop = ca.Function(f"{name}_stop{k}", list(args), [args[0], args[1], k, 0])
+        args = inputs()
+        level = ca.Function(f"{name}_level{k}", list(args),
+                            branch(f"{name}_on{k}", args[1] > TARGET, go, stop, args))  # fmt: skip
+    z0, pars = ca.MX.sym("z0", nz), ca.MX.sym("pars", npar)
+    norm0, dz0 = step(z0, pars)
+    return ca.Function(
+        name, [z0, pars], level(z0, norm0, dz0, pars), ["z0", "pars"], ["z", "norm", "iterations", "failed"]
+    )
+
+
+def _halving_search(step, free, name, inputs) -> ca.Function:
+    """``(z, norm, dz, pars) -> (found, trial z, its norm, its dz)``: the first of ``z + dz``,
+    ``z + dz / 2``, ... (MAX_HALVINGS of them) whose norm is finite and below ``norm``."""
+    nz, nf = free.size, int(free.sum())
+    z, norm, dz, pars = inputs()
+    search = ca.Function(f"{name}_search{MAX_HALVINGS}", [z, norm, dz, pars], [0, z, norm, dz])  # none
+    for k in reversed(range(MAX_HALVINGS)):
+        z, norm, dz, pars = inputs()
+        entries = ca.vertsplit(z)
+        for j, i in enumerate(np.flatnonzero(free)):
+            entries[i] = entries[i] + 0.5**k * dz[j]  # z[free] += scale * dz, scale = 0.5**k exactly
+        trial = ca.vertcat(*entries)
+        trial_norm, trial_dz = step(trial, pars)
+        better = ca.logic_and(_finite(trial_norm), trial_norm < norm)
+        a = [ca.MX.sym("trial", nz), ca.MX.sym("trial_norm"), ca.MX.sym("trial_dz", nf), *inputs()]
+        accept = ca.Function(f"{name}_accept{k}", a, [1, a[0], a[1], a[2]])
+        further = ca.Function(f"{name}_further{k}", a, search(*a[3:]))
+        halving = ca.Function.if_else(f"{name}_halving{k}", accept, further)
+        search = ca.Function(f"{name}_search{k}", [z, norm, dz, pars],
+                             halving(better, trial, trial_norm, trial_dz, z, norm, dz, pars))  # fmt: skip
+    return search
+
+
+def _finite(v):
+    """1 where every entry of ``v`` is a finite number (not NaN, not infinite)."""
+    if v.numel() == 0:
+        return ca.MX(1)
+    return ca.logic_and(ca.mmin(v == v), ca.mmax(ca.fabs(v)) < ca.inf)

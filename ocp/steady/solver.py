@@ -21,7 +21,7 @@ from ocp.core.registry import as_model
 from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
-from ocp.steady.newton import newton_solve, newton_steps
+from ocp.steady.newton import compiled_newton, newton_solve
 from ocp.steady.problem import RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 from ocp.steady.result import TrimPoint
 from ocp.steady.symbolic_trim import square_problem
@@ -310,8 +310,8 @@ def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | Non
     z0 = np.clip(fast.guess(kind, condition_vector(cond), p), lbx, ubx)
     prepared = Prepared(cond, problem, z0, p, pars, lbx, ubx, False)  # square: its kind was built so
     try:
-        zs, iterations, converged, elapsed = newton_steps(
-            fast.step[kind], z0 / problem.scale, prepared.lbs, prepared.ubs, pars
+        zs, iterations, converged, elapsed = compiled_newton(
+            fast.newton[kind], z0 / problem.scale, prepared.lbs, prepared.ubs, pars
         )
     except RuntimeError:  # the compiled step failed: the Python path decides
         return None, z0
