@@ -157,17 +157,34 @@ def test_before_it_is_built_a_trim_does_not_look_for_it_again(monkeypatch, tmp_p
     assert len(calls) == 1  # its fingerprint reads the package's sources: once per model
 
 
-def test_a_sweep_point_of_the_compiled_block_is_its_single_trim_field_for_field(compiled_on):
+SWEEPS = {
     # 35 points: a block of 32 and one of 3; infeasible points (IPOPT) and points past the
     # envelope's Mach among them
+    "speeds": ({"speed": np.linspace(60.0, 420.0, 35)}, {"altitude": 12000.0}),
+    # a parameter and a climb angle varying inside a block (their columns differ point to point)
+    "speed x mass x climb": (
+        {"speed": [120.0, 180.0, 250.0], "mass": [8000.0, 9295.0, 12000.0], "climb_angle": [0.0, 0.05]},
+        {"altitude": 3000.0, "turn_rate": 0.02},
+    ),
+}
+
+
+@pytest.mark.parametrize("grid, fixed", SWEEPS.values(), ids=SWEEPS.keys())
+def test_a_sweep_point_of_the_compiled_block_is_its_single_trim_field_for_field(compiled_on, grid, fixed):
     model = ocp.load_model("f16")
-    speeds = np.linspace(60.0, 420.0, 35)
-    swept = ocp.sweep(model, {"speed": speeds}, altitude=12000.0)
+    swept = ocp.sweep(model, grid, **fixed)
     kinds = {(p.success, p.compiled, bool(p.outside_envelope)) for p in swept.points}
-    assert {(False, False, False), (True, True, False), (True, True, True)} <= kinds
-    for speed, point in zip(speeds, swept.points, strict=True):
+    if "mass" in grid:
+        assert all(p.compiled and p.success for p in swept.points)
+    else:
+        assert {(False, False, False), (True, True, False), (True, True, True)} <= kinds
+    for values, point in zip(swept.grid_values, swept.points, strict=True):
+        condition = {**fixed, **values}
+        if "mass" in condition:
+            condition["parameters"] = {"mass": condition.pop("mass")}
+        speed = condition.pop("speed")
         try:
-            alone = ocp.trim(model, float(speed), altitude=12000.0)
+            alone = ocp.trim(model, speed, **condition)
         except ocp.TrimError as exc:
             alone = exc.trim_point
         got, want = point.to_dict(), alone.to_dict()

@@ -20,7 +20,7 @@ from ocp.core.envelope import inside_envelope
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
-from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_vector, covered_kind
+from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_matrix, covered_kind
 from ocp.steady.newton import TARGET
 from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
@@ -73,7 +73,7 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
     n = len(conditions)
     problem, LB, UB, P = compiled_setups(model, kind, conditions)
     scale = problem.scale
-    C = np.column_stack([condition_vector(c) for c in conditions])
+    C = condition_matrix(conditions)
     PARS = np.vstack([P, np.ones((1, n))])
     free = LB[:, 0] != UB[:, 0]
     guess = _mapped(fast, f"guess_{kind}", lambda: fast.external("guess", kind), n)
@@ -117,29 +117,38 @@ def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y,
                      int(iterations[b]), elapsed, R[:, b], Y[:, b], outside[b]) if converged[b] else None
             for b, cond in enumerate(conditions)
         ]  # fmt: skip
-    model_name, units = model.name, model.units
+    units = model.units
     units["turn_rate"] = "rad/s"
-    names = [
-        tuple(schema.names) for schema in (model.states, model.controls, model.parameters, model.outputs)
-    ]
+    states, controls, outputs = (tuple(s.names) for s in (model.states, model.controls, model.outputs))
     residual_names = tuple(problem.constraint_names)
-    Zl, Rl, Yl, Pl, worst_l = Z.T.tolist(), R.T.tolist(), Y.T.tolist(), P.T.tolist(), worst.tolist()
+    same = dict(model=model.name, success=True, status="Newton_Converged", solve_time_s=elapsed,
+                method="newton", compiled=True, _model=model)  # fmt: skip
+    Zl, Rl, Yl, worst_l, counts = (
+        Z.T.tolist(),
+        R.T.tolist(),
+        Y.T.tolist(),
+        worst.tolist(),
+        iterations.tolist(),
+    )
+    parameters: dict = {}  # a sweep's points mostly share their parameters: each its copy of one dict
     points: list = []
     for b, cond in enumerate(conditions):
         if not passed[b]:
             points.append(None)  # the Python path explains
             continue
         z = Zl[b]
-        y = dict(zip(names[3], Yl[b], strict=True))
+        y = dict(zip(outputs, Yl[b], strict=True))
         y["turn_rate"] = z[nx + nu]
-        point = TrimPoint(
-            model=model_name, condition=cond, success=True, status="Newton_Converged",
-            iterations=int(iterations[b]), solve_time_s=elapsed, state=dict(zip(names[0], z[:nx], strict=True)),
-            controls=dict(zip(names[1], z[nx : nx + nu], strict=True)), parameters=dict(zip(names[2], Pl[b], strict=True)),
-            outputs=y, residuals=dict(zip(residual_names, Rl[b], strict=True)),
-            max_residual=worst_l[b] if residual_names else 0.0, outside_envelope=outside[b], units=dict(units),
-            method="newton", compiled=True, _model=model,
-        )  # fmt: skip
+        key = cond.parameters
+        if key not in parameters:
+            parameters[key] = dict(zip(model.parameters.names, P[:, b].tolist(), strict=True))
+        point = TrimPoint.made({
+            **same, "condition": cond, "iterations": counts[b], "state": dict(zip(states, z[:nx], strict=True)),
+            "controls": dict(zip(controls, z[nx : nx + nu], strict=True)), "parameters": parameters[key].copy(),
+            "outputs": y, "residuals": dict(zip(residual_names, Rl[b], strict=True)),
+            "max_residual": worst_l[b] if residual_names else 0.0, "outside_envelope": outside[b],
+            "units": units.copy(),
+        })  # fmt: skip
         points.append(point)
     return points
 

@@ -74,7 +74,13 @@ def covered_kind(model: Model, cond: TrimCondition) -> str | None:
 
 def condition_vector(cond: TrimCondition) -> np.ndarray:
     """(speed, altitude, climb angle, turn rate, heading) in SI."""
-    return np.array([cond.speed, cond.altitude, cond.climb_angle, cond.turn_rate or 0.0, cond.heading])
+    return condition_matrix([cond])[:, 0]
+
+
+def condition_matrix(conditions) -> np.ndarray:
+    """:func:`condition_vector` of each condition, one column each."""
+    rows = [(c.speed, c.altitude, c.climb_angle, c.turn_rate or 0.0, c.heading) for c in conditions]
+    return np.array(rows, dtype=float).T
 
 
 class CompiledTrim:

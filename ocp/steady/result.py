@@ -3,6 +3,7 @@ and its report."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -57,6 +58,15 @@ class TrimPoint:
             f"<TrimPoint {self.model} at {self.condition.describe()}: {verdict} ({self.status}, {how}), "
             f"max residual {self.max_residual:.2g}>"
         )
+
+    @classmethod
+    def made(cls, fields: dict) -> TrimPoint:
+        """A TrimPoint of ``fields`` (every field without a plain default given, the values as
+        ``__init__`` takes them) without ``__init__``: for a sweep's blocks, a third of the time."""
+        point = object.__new__(cls)
+        point.__dict__.update(_PLAIN_DEFAULTS)
+        point.__dict__.update(fields)
+        return point
 
     @property
     def within_envelope(self) -> bool | None:
@@ -194,3 +204,8 @@ class TrimPoint:
         return "\n".join(lines)
 
     __str__ = report
+
+
+_PLAIN_DEFAULTS = {
+    f.name: f.default for f in dataclasses.fields(TrimPoint) if f.default is not dataclasses.MISSING
+}

@@ -263,21 +263,21 @@ def compiled_setups(model: Model, kind: str, conditions) -> tuple:
     """(NLP, lbx, ubx, p) of conditions of a compiled kind, one column each (SI)."""
     problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
                                       per_thread=True)  # fmt: skip
-    n = len(conditions)
+    n, m = len(conditions), len(given)
     LB, UB = np.repeat(lbx[:, None], n, axis=1), np.repeat(ubx[:, None], n, axis=1)
-    values = [(c.speed, c.altitude, c.heading, c.climb_angle, c.turn_rate) for c in conditions]
-    for k, index in enumerate(given):
-        LB[index] = UB[index] = [v[k] for v in values]
+    values = [(c.speed, c.altitude, c.heading, c.climb_angle, c.turn_rate)[:m] for c in conditions]
+    LB[given] = UB[given] = np.array(values, dtype=float).reshape(n, m).T
     arrays = cached(model, "parameter_arrays", dict, per_thread=True)  # conditions mostly share theirs
-    P = np.empty((len(model.parameters), n))
-    for b, cond in enumerate(conditions):
-        key = tuple(cond.parameters)
-        p = arrays.get(key)
-        if p is None:
-            if len(arrays) >= 64:  # a sweep over a parameter: keep few
-                arrays.clear()
-            p = arrays[key] = model.parameter_array(dict(cond.parameters))
-        P[:, b] = p
+    keys = [c.parameters for c in conditions]
+    wanted = set(keys)
+    if len(arrays.keys() | wanted) > 64:  # a sweep over a parameter: keep few
+        arrays.clear()
+    for key in wanted - arrays.keys():
+        arrays[key] = model.parameter_array(dict(key))
+    if keys.count(keys[0]) == n:
+        P = np.repeat(arrays[keys[0]][:, None], n, axis=1)
+    else:
+        P = np.column_stack([arrays[key] for key in keys])
     return problem, LB, UB, P
 
 
