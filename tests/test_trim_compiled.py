@@ -158,9 +158,9 @@ def test_before_it_is_built_a_trim_does_not_look_for_it_again(monkeypatch, tmp_p
 
 
 SWEEPS = {
-    # 35 points: a block of 32 and one of 3; infeasible points (IPOPT) and points past the
-    # envelope's Mach among them
-    "speeds": ({"speed": np.linspace(60.0, 420.0, 35)}, {"altitude": 12000.0}),
+    # 70 points: a block of 64 and one of 6 (ocp.steady.batch.BLOCK); infeasible points (IPOPT)
+    # and points past the envelope's Mach among them
+    "speeds": ({"speed": np.linspace(60.0, 420.0, 70)}, {"altitude": 12000.0}),
     # a parameter and a climb angle varying inside a block (their columns differ point to point)
     "speed x mass x climb": (
         {"speed": [120.0, 180.0, 250.0], "mass": [8000.0, 9295.0, 12000.0], "climb_angle": [0.0, 0.05]},

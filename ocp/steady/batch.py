@@ -28,7 +28,9 @@ from ocp.steady.newton import MAX_HALVINGS, MAX_ITERATIONS, TARGET
 from ocp.steady.result import TrimPoint
 from ocp.steady.solver import finish, prepare
 
-BLOCK = 32  # points per mapped evaluation at most
+BLOCK = 64
+"""Points per block at most (mapped evaluations, progress, checks for a stop): a sweep of 41 points
+costs a seventh less per point in one block than in blocks of 32 and 9; beyond 64, nothing changes."""
 
 
 def _mapped(problem, n: int) -> BufferedFunction:

@@ -26,8 +26,6 @@ from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
 from ocp.steady.solver import Prepared, _trim_point, compiled_setups
 
-BLOCK = 32  # points per mapped call at most
-
 
 def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
     """``function()`` (built on the first call only) mapped over ``n`` points, buffered, per thread."""
@@ -37,7 +35,7 @@ def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
 def compiled_block(
     model: Model, conditions: Sequence
 ) -> Iterator[tuple[TrimPoint | None, np.ndarray | None]]:
-    """For each condition in order (at most BLOCK of them): (its TrimPoint by the compiled path or
+    """For each condition in order (a block of :data:`ocp.steady.batch.BLOCK` at most): (its TrimPoint by the compiled path or
     None, the physics guess the compiled Newton started from or None where it did not run), as
     :func:`ocp.steady.solver.compiled_attempt`."""
     kinds = [covered_kind(model, cond) for cond in conditions]
