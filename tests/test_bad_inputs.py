@@ -596,7 +596,7 @@ def _finish(proc: subprocess.Popen, seen: bytes, timeout: float = 30.0) -> tuple
 )
 def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extra, signum):
     # 900 points (below the 1000 that build the compiled trim): a second or more, so the signal,
-    # sent once the first 32 are done, comes while the sweep runs
+    # sent once the first block is done, comes while the sweep runs
     proc = _start(["sweep", "beaver", "--speed", "36:54:900", "--csv", "out.csv", "--json", *extra], tmp_path)
     seen = _wait_for(proc, b" trims")  # progress on stderr: at least one point is done
     proc.send_signal(signum)
@@ -779,12 +779,14 @@ def test_the_sweep_api_keeps_partial_results_on_interrupt_on_the_compiled_path(m
         return points
 
     monkeypatch.setattr(compiled_batch, "_judged", interrupted_in_the_second_block)
-    speeds = list(np.linspace(40.0, 47.0, 40))  # two blocks: 32 points and 8
+    from ocp.steady.batch import BLOCK
+
+    speeds = list(np.linspace(40.0, 47.0, BLOCK + 8))  # two blocks: BLOCK points and 8
     with pytest.raises(sweeping.SweepInterrupted) as info:
         ocp.sweep("beaver", grid={"speed": speeds})
     partial = info.value.result
-    assert calls == [32, 8], "the interrupted block is not retried, the sweep does not go on"
-    assert [v["speed"] for v in partial.grid_values] == speeds[:32]
+    assert calls == [BLOCK, 8], "the interrupted block is not retried, the sweep does not go on"
+    assert [v["speed"] for v in partial.grid_values] == speeds[:BLOCK]
     assert all(p.compiled for p in partial.points) and partial.complete is False
 
 

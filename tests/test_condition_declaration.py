@@ -7,7 +7,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 
+import numpy as np
 import pytest
 
 import ocp
@@ -159,3 +161,20 @@ def test_a_range_rule_has_its_open_ends_in_the_generated_status():
         for value in _ends(f):
             assert bool(rule(value)) == inside_range(f.name, value), (f.name, value)
         assert not bool(rule(float("nan"))) and not inside_range(f.name, float("nan"))
+
+
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        (np.array([40.0, np.nan]), "must be finite, got nan"),
+        (np.array([40.0, np.inf]), "must be finite, got inf"),
+        (np.array([True, False]), "must be numbers, got "),
+        (np.array([], dtype=float), "no values for 'speed'"),
+        (np.array([45.0, -3.0]), "speed = -3 m/s is outside"),
+        ([45.0, 0.0], "speed = 0 m/s is outside"),
+    ],
+    ids=["nan", "inf", "bools", "empty", "negative-array", "zero-list"],
+)
+def test_a_sweep_grid_array_is_checked_as_a_list_is(beaver, values, message):
+    with pytest.raises(InputError, match=re.escape(message)):
+        ocp.sweep(beaver, {"speed": values})

@@ -261,15 +261,25 @@ def checked_number(name: str, value):
     return _checked(_NUMBER_FIELD[name], value)
 
 
-def inside_range(name: str, value) -> bool:
+def check_numbers(name: str, values: list[float]) -> None:
+    """InputError for the first of ``values`` (finite floats) outside the range of condition
+    ``name``, as :func:`checked_number` words it; all at once while none is."""
+    if not np.all(inside_range(name, np.asarray(values, dtype=float))):
+        for value in values:
+            checked_number(name, value)
+
+
+def inside_range(name: str, value):
     """Whether a numeric ``value`` lies in the range of condition ``name`` (False for NaN); works on
-    CasADi expressions too (a 0/1 expression)."""
+    NumPy arrays (per entry) and CasADi expressions (a 0/1 expression) too."""
     f = _NUMBER_FIELD[name]
     (lo, hi), (open_lo, open_hi) = f.metadata["limits"], f.metadata["open"]
     above = value > lo if open_lo else value >= lo
     below = value < hi if open_hi else value <= hi
     if isinstance(above, bool | np.bool_):
         return bool(above and below)
+    if isinstance(above, np.ndarray):
+        return above & below
     return ca.logic_and(above, below)
 
 

@@ -34,7 +34,7 @@ from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.steady.batch import BLOCK, solve_conditions
 from ocp.steady.compiled_trim import prepare_for_many
-from ocp.steady.condition import CONDITION_UNITS, checked_number, make_condition, replaced
+from ocp.steady.condition import CONDITION_UNITS, check_numbers, make_condition, replaced
 from ocp.steady.result import TrimPoint
 from ocp.steady.sweep_parallel import run_pieces, stop_requested
 
@@ -200,6 +200,10 @@ def _grid_values(name: str, values) -> list[float]:
         )
     if len(values) > MAX_SWEEP_POINTS:
         check_count(len(values), MAX_SWEEP_POINTS, f"sweep: values of '{name}'", "MAX_SWEEP_POINTS")
+    if isinstance(values, np.ndarray) and values.ndim == 1 and values.dtype.kind in "fiu":
+        numbers = values.astype(float)
+        if numbers.size and np.all(np.isfinite(numbers)):
+            return numbers.tolist()  # an array of finite numbers: checked at once
     out = []
     for v in values:
         if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
@@ -322,14 +326,12 @@ def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condit
         return grid, grid_values, [checked(values) for values in grid_values]
     # Only condition values vary, and a condition's checks see one value at a time (its range) or
     # which values are given (the same at every point): the first point is checked whole, every
-    # other grid value by its range, and every point is the first one with its own values.
+    # other grid value by its range (a float, as checked), and every point is the first one with
+    # its own values.
     first = checked(grid_values[0])
-    checked_values = {name: {v: checked_number(name, v) for v in values} for name, values in grid.items()}
-    conditions = [
-        replaced(first, {name: checked_values[name][v] for name, v in values.items()})
-        for values in grid_values
-    ]
-    return grid, grid_values, conditions
+    for name, values in grid.items():
+        check_numbers(name, values)
+    return grid, grid_values, [replaced(first, values) for values in grid_values]
 
 
 def _run_parallel(model, conditions, grid, grid_values, executor, progress, chunks):
