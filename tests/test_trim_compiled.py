@@ -4,6 +4,7 @@ path (which diagnoses it), and is skipped, not trusted, when it is switched off,
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 
@@ -196,8 +197,9 @@ def test_a_sweep_point_of_the_compiled_block_is_its_single_trim_field_for_field(
         for name, value in got_residuals.items():
             assert value == pytest.approx(want_residuals[name], rel=1e-6, abs=1e-13), (speed, name)
         assert got.pop("max_residual") == pytest.approx(want.pop("max_residual"), abs=1e-13)
-        assert got == want, speed
+        assert got == want, values
         assert point.units == alone.units and point.message == alone.message
+        assert vars(point).keys() == {f.name for f in dataclasses.fields(ocp.TrimPoint)}
 
 
 def test_what_an_ended_thread_built_is_forgotten_and_a_living_one_keeps_its_own():

@@ -119,8 +119,8 @@ def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y,
     units["turn_rate"] = "rad/s"
     states, controls, outputs = (tuple(s.names) for s in (model.states, model.controls, model.outputs))
     residual_names = tuple(problem.constraint_names)
-    same = dict(model=model.name, success=True, status="Newton_Converged", solve_time_s=elapsed,
-                method="newton", compiled=True, _model=model)  # fmt: skip
+    same = {**TrimPoint.plain_defaults(), "model": model.name, "success": True, "status": "Newton_Converged",
+            "solve_time_s": elapsed, "method": "newton", "compiled": True, "_model": model}  # fmt: skip
     Zl, Rl, Yl, worst_l, counts = (
         Z.T.tolist(),
         R.T.tolist(),

@@ -61,12 +61,16 @@ class TrimPoint:
 
     @classmethod
     def made(cls, fields: dict) -> TrimPoint:
-        """A TrimPoint of ``fields`` (every field without a plain default given, the values as
-        ``__init__`` takes them) without ``__init__``: for a sweep's blocks, a third of the time."""
+        """A TrimPoint whose attributes are ``fields``, a new dict of every field (start it from
+        :meth:`plain_defaults`), without ``__init__``: for a sweep's blocks, a third of the time."""
         point = object.__new__(cls)
-        point.__dict__.update(_PLAIN_DEFAULTS)
-        point.__dict__.update(fields)
+        point.__dict__ = fields
         return point
+
+    @staticmethod
+    def plain_defaults() -> dict:
+        """The fields that have a plain default (not a factory), with it."""
+        return dict(_PLAIN_DEFAULTS)
 
     @property
     def within_envelope(self) -> bool | None:
