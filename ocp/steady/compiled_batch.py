@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator, Sequence
+from itertools import repeat
 
 import numpy as np
 
@@ -117,38 +118,37 @@ def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y,
         ]  # fmt: skip
     units = model.units
     units["turn_rate"] = "rad/s"
-    states, controls, outputs = (tuple(s.names) for s in (model.states, model.controls, model.outputs))
     residual_names = tuple(problem.constraint_names)
     same = {**TrimPoint.plain_defaults(), "model": model.name, "success": True, "status": "Newton_Converged",
             "solve_time_s": elapsed, "method": "newton", "compiled": True, "_model": model}  # fmt: skip
-    Zl, Rl, Yl, worst_l, counts = (
-        Z.T.tolist(),
-        R.T.tolist(),
-        Y.T.tolist(),
-        worst.tolist(),
-        iterations.tolist(),
-    )
+    states, controls = _named(model.states.names, Z[:nx]), _named(model.controls.names, Z[nx : nx + nu])
+    outputs, residuals = _named(model.outputs.names, Y), _named(residual_names, R)
+    turn, worst_l, counts = Z[nx + nu].tolist(), worst.tolist(), iterations.tolist()
     parameters: dict = {}  # a sweep's points mostly share their parameters: each its copy of one dict
     points: list = []
-    for b, cond in enumerate(conditions):
-        if not passed[b]:
+    for b, (cond, ok) in enumerate(zip(conditions, passed.tolist(), strict=True)):
+        if not ok:
             points.append(None)  # the Python path explains
             continue
-        z = Zl[b]
-        y = dict(zip(outputs, Yl[b], strict=True))
-        y["turn_rate"] = z[nx + nu]
+        outputs[b]["turn_rate"] = turn[b]
         key = cond.parameters
         if key not in parameters:
             parameters[key] = dict(zip(model.parameters.names, P[:, b].tolist(), strict=True))
         point = TrimPoint.made({
-            **same, "condition": cond, "iterations": counts[b], "state": dict(zip(states, z[:nx], strict=True)),
-            "controls": dict(zip(controls, z[nx : nx + nu], strict=True)), "parameters": parameters[key].copy(),
-            "outputs": y, "residuals": dict(zip(residual_names, Rl[b], strict=True)),
+            **same, "condition": cond, "iterations": counts[b], "state": states[b], "controls": controls[b],
+            "parameters": parameters[key].copy(), "outputs": outputs[b], "residuals": residuals[b],
             "max_residual": worst_l[b] if residual_names else 0.0, "outside_envelope": outside[b],
             "units": units.copy(),
         })  # fmt: skip
         points.append(point)
     return points
+
+
+def _named(names, values: np.ndarray) -> list[dict]:
+    """Per column of ``values`` (one row per name): the dict of name to value."""
+    if len(names) != values.shape[0]:
+        raise ValueError(f"{len(names)} names for {values.shape[0]} rows")
+    return list(map(dict, map(zip, repeat(tuple(names)), values.T.tolist())))
 
 
 def _envelope(model: Model, XU, Y, P, wanted) -> list:
