@@ -39,17 +39,24 @@ def _fmt(seconds: float) -> str:
     return f"{seconds:.3f} s"
 
 
-def interleaved_medians(cases: dict, rounds: int, calls: int = 1) -> dict[str, float]:
+def interleaved_medians(cases: dict, rounds: int, calls: int = 1, warmup: int = 0) -> dict[str, float]:
     """``cases``: {name: (fn, count, note)}. Each round times every case once, in turn, so machine
     load affects all alike; returns the median seconds per item (time / count) of each case. With
     ``calls`` > 1 a round times that many back-to-back calls of each case (their mean is the
     sample), so that a sub-millisecond case is not timed only right after another case has
-    evicted its code and data from the CPU caches."""
+    evicted its code and data from the CPU caches; ``warmup`` untimed calls before them make the
+    sample the time of a call in a run of them (after a baseline's milliseconds of work, the first
+    call of a sub-millisecond case takes several times longer). The order of the cases turns by one
+    each round, so that no case is always the one timed right after another program's work."""
     import statistics
 
     samples: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(rounds):
-        for name, (fn, count, _) in cases.items():
+    names = list(cases)
+    for k in range(rounds):
+        for name in names[k % len(names) :] + names[: k % len(names)]:
+            fn, count, _ = cases[name]
+            for _ in range(warmup):
+                fn()
             start = time.perf_counter()
             for _ in range(calls):
                 fn()

@@ -6,9 +6,12 @@ when the optional ``jsbsim`` package is installed, JSBSim's own full trim (``do_
 shipped F-16 and c172x at comparable conditions: the baseline then, each row's note giving its
 ratio to JSBSim's trim of the comparable aircraft (F-16 rows to the F-16, Beaver rows to the c172x).
 
-Run: ``python benchmarks/bench_trim.py [--rounds N] [--json FILE]`` (default
-``benchmarks/results/trim.json``). A "cold" trim starts from the physics guess; the solver of a
-condition kind is built once per model and reused, as in a session.
+Run: ``python benchmarks/bench_trim.py [--rounds N] [--calls N] [--warmup N] [--json FILE]``
+(default ``benchmarks/results/trim.json``). A "cold" trim starts from the physics guess; the solver
+of a condition kind is built once per model and reused, as in a session. Each case and round makes
+``--warmup`` untimed calls (default 1) before its ``--calls`` timed ones, every case alike: the first
+call after the previous case's work (JSBSim's 8 ms trim above all) finds the CPU caches cold and takes
+several times longer; ``--warmup 0`` times that too.
 """
 
 from __future__ import annotations
@@ -105,12 +108,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=21)
     parser.add_argument("--calls", type=int, default=5, help="back-to-back calls per case and round")
+    parser.add_argument(
+        "--warmup", type=int, default=1, help="untimed calls per case and round before the timed ones"
+    )
     parser.add_argument("--json", default=str(Path(__file__).parent / "results" / "trim.json"))
     args = parser.parse_args()
     cases = {**our_cases(), **jsbsim_cases()}
     for fn, _, _ in cases.values():
         fn()  # build solvers, load models
-    medians = interleaved_medians(cases, args.rounds, args.calls)
+    medians = interleaved_medians(cases, args.rounds, args.calls, args.warmup)
     baseline = "JSBSim f16 full trim" if "JSBSim f16 full trim" in medians else "f16 level trim (ipopt)"
     rows = []
     for name in cases:
@@ -120,11 +126,14 @@ def main() -> None:
             note = f"{note}; {medians[name] / medians[other]:.3g} of {other}".lstrip("; ")
         rows.append((name, medians[name], note))
     print_table(
-        f"Trim, median of {args.rounds} interleaved rounds of {args.calls} calls each",
+        f"Trim, median of {args.rounds} interleaved rounds of {args.calls} calls each"
+        f" (after {args.warmup} untimed)",
         rows,
         baseline=baseline,
     )
-    write_record(args.json, "trim", args.rounds, rows, baseline, calls_per_round=args.calls)
+    write_record(
+        args.json, "trim", args.rounds, rows, baseline, calls_per_round=args.calls, warmup_calls=args.warmup
+    )
 
 
 if __name__ == "__main__":
