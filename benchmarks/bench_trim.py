@@ -34,6 +34,7 @@ os.environ.setdefault("OCP_COMPILED_TRIM", "1")
 import ocp
 
 FT = 0.3048
+SWEEP_POINT, COLD_TRIM = "f16 sweep, per point", "f16 level trim (newton)"
 
 
 def python_path(fn):
@@ -75,7 +76,7 @@ def our_cases() -> dict:
             "not compiled",
         ),
         "beaver level trim (ipopt)": (lambda: ocp.trim(beaver, 45.0, altitude=609.6, method="ipopt"), 1, ""),
-        "f16 sweep, per point": (*sweep_f16, "41 speeds, 3000 m, each from the physics guess"),
+        SWEEP_POINT: (*sweep_f16, "41 speeds, 3000 m, each from the physics guess"),
     }
 
 
@@ -124,6 +125,8 @@ def main() -> None:
         other = COMPARABLE.get(name.split()[0])
         if other in medians:
             note = f"{note}; {medians[name] / medians[other]:.3g} of {other}".lstrip("; ")
+        if name == SWEEP_POINT:  # the measure: a sweep point against the cold trim
+            note = f"{note}; {medians[name] / medians[COLD_TRIM]:.3g} of {COLD_TRIM}"
         rows.append((name, medians[name], note))
     print_table(
         f"Trim, median of {args.rounds} interleaved rounds of {args.calls} calls each"

@@ -20,7 +20,7 @@ from ocp.core.fastcall import BufferedFunction
 
 MAX_ITERATIONS = 20
 MAX_HALVINGS = 10
-TARGET = 1e-11  # largest scaled residual at which the iteration stops (below the trim tolerance)
+TARGET = 1e-10  # largest scaled residual at which the iteration stops (1e-12 to 1e-11 in SI, far below the trim tolerance)
 
 
 def _evaluator(problem) -> BufferedFunction:

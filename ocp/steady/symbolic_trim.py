@@ -29,11 +29,12 @@ import math
 import casadi as ca
 import numpy as np
 
+from ocp.core.cache import cached
 from ocp.core.errors import ModelError
 from ocp.core.model import Model
 from ocp.physics.atmosphere import G0
 from ocp.steady.condition import inside_range, make_condition
-from ocp.steady.guess import SCAN_POINTS
+from ocp.steady.guess import SCAN_POINTS, pitch_control, scan_range
 from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 
 CONDITION = ("speed", "altitude", "climb_angle", "turn_rate", "heading")
@@ -254,20 +255,46 @@ def _guess(model: Model, V, h, psi, gamma, omega, p, fixed: dict):
     x[ix("p")] = -omega * ca.sin(theta)
     x[ix("q")] = omega * ca.sin(phi) * ca.cos(theta)
     x[ix("r")] = omega * ca.cos(phi) * ca.cos(theta)
+    pitch = pitch_control(model)
+    pitch = pitch if pitch not in fixed else None
+    x, u = _trim_pitch(model, x, u, p, pitch)
     climb = model.climb_control
     if climb is not None and climb not in fixed:
-        var = controls[climb]
-        lo = var.lower if math.isfinite(var.lower) else -2 * var.nominal
-        hi = var.upper if math.isfinite(var.upper) else 2 * var.nominal
-        values = np.linspace(lo, hi, SCAN_POINTS)
-        v_dot = []
-        for value in values:
-            uk = ca.SX(u)
-            uk[controls.index(climb)] = value
-            v_dot.append(model.dynamics(_settle(model, x, uk), uk, p)[ix("V")])
+        values = np.linspace(*scan_range(controls[climb]), SCAN_POINTS)
+        v_dot = _scan(model, x, u, p, climb, values, "V")
         u[controls.index(climb)] = first_root(values, v_dot, values[SCAN_POINTS // 3])
         x = _settle(model, x, u)
+        x, u = _trim_pitch(model, x, u, p, pitch)  # again, at the thrust found
     return x, u
+
+
+def _trim_pitch(model: Model, x, u, p, pitch: str | None):
+    """``pitch`` (None: nothing) where q_dot changes sign, as :func:`ocp.steady.guess._trim_pitch`."""
+    if pitch is None:
+        return x, u
+    values = np.linspace(*scan_range(model.controls[pitch]), SCAN_POINTS)
+    q_dot = _scan(model, x, u, p, pitch, values, "q")
+    u[model.controls.index(pitch)] = first_root(values, q_dot, u[model.controls.index(pitch)], nearest=False)
+    return _settle(model, x, u), u
+
+
+def _scan(model: Model, x, u, p, control: str, values, state: str) -> list:
+    """The rate of ``state`` with ``control`` at each of ``values`` (model states settled), as SX:
+    the dynamics' one row, a Function called per value (its graph pruned to that row)."""
+
+    def build() -> ca.Function:
+        xs, us = ca.SX.sym("x", len(model.states)), ca.SX.sym("u", len(model.controls))
+        ps = ca.SX.sym("p", len(model.parameters))
+        rate = model.dynamics(_settle(model, xs, us), us, ps)[model.states.index(state)]
+        return ca.Function(f"{state}_dot", [xs, us, ps], [rate])
+
+    row = cached(model, ("trim_guess_row", state), build)
+    out = []
+    for value in values:
+        uk = ca.SX(u)
+        uk[model.controls.index(control)] = value
+        out.append(row(x, uk, p))
+    return out
 
 
 def _settle(model: Model, x, u):
@@ -277,14 +304,18 @@ def _settle(model: Model, x, u):
     return ca.vertcat(*[values.get(n, x[i]) for i, n in enumerate(model.state_names)])
 
 
-def first_root(grid: np.ndarray, values: list, default: float):
+def first_root(grid: np.ndarray, values: list, default, nearest: bool = True):
     """The first sign change of ``values`` along ``grid`` (linear interpolation), else the grid
-    point of the smallest |value| (the first of equals), as in :func:`ocp.steady.guess._first_root`."""
-    best, best_abs = ca.SX(float(grid[0])), ca.fabs(values[0])
-    for k in range(1, len(grid)):
-        smaller = ca.fabs(values[k]) < best_abs
-        best = ca.if_else(smaller, float(grid[k]), best)
-        best_abs = ca.if_else(smaller, ca.fabs(values[k]), best_abs)
+    point of the smallest |value| (the first of equals; with ``nearest``) or ``default``, as in
+    :func:`ocp.steady.guess._first_root`."""
+    if nearest:
+        best, best_abs = ca.SX(float(grid[0])), ca.fabs(values[0])
+        for k in range(1, len(grid)):
+            smaller = ca.fabs(values[k]) < best_abs
+            best = ca.if_else(smaller, float(grid[k]), best)
+            best_abs = ca.if_else(smaller, ca.fabs(values[k]), best_abs)
+    else:
+        best = ca.SX(default)
     root = best
     for k in range(len(grid) - 2, -1, -1):
         a, b = values[k], values[k + 1]
