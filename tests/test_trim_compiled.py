@@ -275,3 +275,28 @@ def test_threads_find_the_compiled_library_one_at_a_time(compiled_on):
         found = list(pool.map(first_use, range(4)))
     assert len(calls) == 1 and most[0] == 1
     assert len({id(f) for f in found}) == 4 and all(f is not None for f in found)  # each thread its own
+
+
+def test_the_fingerprint_follows_the_model_class_source(tmp_path):
+    """A model class defined outside the package: its file's text is part of the library's
+    fingerprint (a changed file, a new library), the same text the same fingerprint."""
+    import importlib.util
+
+    def digest(text: str, name: str) -> str:
+        path = tmp_path / f"{name}.py"
+        path.write_text(text)
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        import sys
+
+        sys.modules[name] = module
+        try:
+            spec.loader.exec_module(module)
+            return compiled_trim._class_source(module.MyF16)
+        finally:
+            del sys.modules[name]
+
+    text = "from ocp.models.f16 import F16\n\n\nclass MyF16(F16):\n    pass\n"
+    first = digest(text, "user_f16_a")
+    assert digest(text, "user_f16_b") == first
+    assert digest(text + "# a changed line\n", "user_f16_c") != first

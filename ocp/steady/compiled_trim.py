@@ -273,15 +273,18 @@ def _state_digest(model: Model) -> str:
 
 
 def _class_source(cls) -> str:
-    import inspect
+    """A digest of the source files of the classes ``cls`` derives from (the whole file of each:
+    reading it costs a millisecond where finding the class in it cost tens), or their names."""
+    import sys
 
-    parts = []
+    digest = hashlib.sha256()
     for klass in cls.__mro__:
+        file = getattr(sys.modules.get(klass.__module__), "__file__", None)
         try:
-            parts.append(inspect.getsource(klass))
+            digest.update(klass.__qualname__.encode() + b"\0" + Path(file).read_bytes())
         except (OSError, TypeError):
-            parts.append(klass.__qualname__)
-    return "\n".join(parts)
+            digest.update(klass.__qualname__.encode())
+    return digest.hexdigest()
 
 
 def _c_name(model: Model) -> str:
