@@ -27,7 +27,9 @@ BROKEN_PIPE_STATUS = 141
 TRACEBACK_VARIABLE = "OCP_TRACEBACK"  # set to 1 to see the traceback of an internal error
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``ocp`` parser with every command, or with ``only`` that one (a command line that names
+    its command needs no other command's modules: a tenth of a second less to start)."""
     import importlib
 
     from ocp.cli.parser import OneLineParser
@@ -36,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"ocp {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
-    for name in COMMAND_MODULES:
+    for name in (only,) if only in COMMAND_MODULES else COMMAND_MODULES:
         importlib.import_module(f"ocp.cli.{name}_command").add_parser(sub)
     for command in sub.choices.values():
         command.add_argument(
@@ -86,7 +88,9 @@ def main(argv: list[str] | None = None) -> int:
 def _run(argv: list[str] | None) -> int:
     from ocp.core.errors import OcpError, shorten
 
-    parser = build_parser()
+    words = sys.argv[1:] if argv is None else argv
+    command = next((w for w in words if not w.startswith("-")), None)
+    parser = build_parser(only=command)
     args = parser.parse_args(argv)
     try:
         if args.jsbsim_root is not None:
