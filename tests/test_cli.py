@@ -74,3 +74,16 @@ def test_console_script_runs_as_a_process(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 2
     assert proc.stderr.startswith("ocp: error: unknown state 'X'")
+
+
+def test_a_command_line_loads_only_its_own_command():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys; from ocp.cli.app import main; main(['models']); "
+        "print(sorted(m for m in sys.modules if m.endswith('_command')))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "['ocp.cli.models_command']"
