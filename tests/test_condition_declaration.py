@@ -178,3 +178,16 @@ def test_a_range_rule_has_its_open_ends_in_the_generated_status():
 def test_a_sweep_grid_array_is_checked_as_a_list_is(beaver, values, message):
     with pytest.raises(InputError, match=re.escape(message)):
         ocp.sweep(beaver, {"speed": values})
+
+
+@pytest.mark.parametrize(
+    "name, value, hinted",
+    [("heading", 90.0, True), ("climb_angle", 5.0, True), ("climb_angle", 2.5, True),
+     ("heading", math.radians(400.0), False), ("climb_angle", math.radians(120.0), False),
+     ("climb_angle", 1.6, False)],
+)  # fmt: skip
+def test_a_bare_number_of_degrees_is_told_to_write_deg(beaver, name, value, hinted):
+    """The hint is for a number typed without a unit, not for one converted from degrees."""
+    with pytest.raises(InputError) as info:
+        make_condition(beaver, speed=45.0, **{name: value})
+    assert ("write " in str(info.value)) is hinted, str(info.value)

@@ -316,7 +316,9 @@ def _range_message(f, value: float) -> str:
     if f.name == "altitude":
         allowed += " (the ISA 1976 atmosphere model)"
     message = f"trim: {f.name} = {shown} is outside the allowed range {allowed}"
-    if scale != 1.0 and abs(value) >= 2.0 and inside_range(f.name, math.radians(value)):
+    # a bare number of degrees (5, 30, 90, 2.5): what a value converted from a unit never looks like
+    typed = abs(value) >= 2.0 and round(value, 1) == value
+    if scale != 1.0 and typed and inside_range(f.name, math.radians(value)):
         message += f"; a number without a unit is in {f.metadata['unit']} (write {value:g}deg for degrees)"
     return message
 
