@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import ocp
-from ocp.steady import compiled_trim
+from ocp.steady import compiled_trim, trim_cache
 
 CASES = [
     ("f16", {"speed": 150.0, "altitude": 3000.0}),
@@ -292,7 +292,7 @@ def test_the_fingerprint_follows_the_model_class_source(tmp_path):
         sys.modules[name] = module
         try:
             spec.loader.exec_module(module)
-            return compiled_trim._class_source(module.MyF16)
+            return trim_cache._class_source(module.MyF16)
         finally:
             del sys.modules[name]
 

@@ -83,7 +83,7 @@ def plan(fn: ca.Function) -> Build | None:
         return None
     try:
         from ocp.ccode.compiled import find_compiler
-        from ocp.steady.compiled_trim import cache_dir
+        from ocp.steady.trim_cache import cache_dir
 
         compiler = tuple(find_compiler())
         folder = cache_dir()
