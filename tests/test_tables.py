@@ -112,6 +112,31 @@ def test_linear_2d_matches_the_bilinear_formula_inside_and_outside(rng):
     np.testing.assert_allclose(evaluate(fn, x, y), expected, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.parametrize("kind", ["linear", "spline"])
+def test_a_symbolic_lookup_is_the_sum_of_its_terms_to_the_bit(rng, kind):
+    """SX lookups are built as sparse products: at any point exactly the sum of the terms
+    ``value * basis`` with zero entries (and a zero row) left out, built term by term."""
+    data = rng.normal(size=(GRID_Y.size, GRID_X.size))
+    data[1, 3] = 0.0
+    data[2, :] = 0.0
+    ax, ay = Axis(GRID_X, kind), Axis(GRID_Y, kind)
+
+    def terms1(basis, values):
+        return sum(v * b for v, b in zip(values, basis, strict=True) if v != 0.0)
+
+    def terms2(bx, by):
+        return sum(b * terms1(bx, row) for b, row in zip(by, data, strict=True) if any(row != 0.0))
+
+    got = sx_function(
+        lambda x, y: ca.vertcat(lookup2(ax.basis(x), ay.basis(y), data), lookup1(ax.basis(x), data[0])), 2
+    )
+    want = sx_function(
+        lambda x, y: ca.vertcat(terms2(ax.basis(x), ay.basis(y)), terms1(ax.basis(x), data[0])), 2
+    )
+    for x, y in zip(points(rng, GRID_X, 40), rng.uniform(-40.0, 40.0, 40 + GRID_X.size), strict=True):
+        assert np.array_equal(np.asarray(got(x, y)), np.asarray(want(x, y)))
+
+
 def test_linear_slope_on_a_breakpoint_is_the_mean_of_the_two_segments(rng):
     values = rng.normal(size=GRID_X.size)
     axis = Axis(GRID_X, "linear")

@@ -111,6 +111,8 @@ def lookup1(basis: Sequence, values: Sequence[float]):
     """1-D lookup: ``values`` (one per breakpoint) combined with the basis of :meth:`Axis.basis`."""
     if isinstance(basis, IndexedAxis):
         return indexed_lookup1(basis, values)
+    if _symbolic(basis):
+        return ca.mtimes(_sparse([values]), ca.vertcat(*basis))
     return sum(v * b for v, b in zip(values, basis, strict=True) if v != 0.0)
 
 
@@ -123,8 +125,20 @@ def lookup2(basis_first: Sequence, basis_second: Sequence, data: Sequence[Sequen
         basis_first = basis_first.hinge()
     if isinstance(basis_second, IndexedAxis):
         basis_second = basis_second.hinge()
+    if _symbolic(basis_first) and _symbolic(basis_second):
+        return ca.mtimes(ca.vertcat(*basis_second).T, ca.mtimes(_sparse(data), ca.vertcat(*basis_first)))
     return sum(bs * lookup1(basis_first, row) for bs, row in zip(basis_second, data, strict=True)
                if any(v != 0.0 for v in row))  # fmt: skip
+
+
+def _symbolic(basis: Sequence) -> bool:
+    """An SX basis: its lookups are built as sparse products (the same expression, the terms of zero
+    entries left out as in the sums, built in CasADi rather than term by term in Python)."""
+    return any(isinstance(b, ca.SX) for b in basis)
+
+
+def _sparse(rows: Sequence[Sequence[float]]) -> ca.DM:
+    return ca.sparsify(ca.DM(np.asarray(rows, dtype=float)))
 
 
 def odd_extension(grid_abs: Sequence[float], rows: Sequence[Sequence[float]]) -> tuple[list, list]:
