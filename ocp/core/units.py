@@ -233,3 +233,21 @@ def parse_grid_values(text: str, unit: str | None, what: str) -> list[float]:
             f"{what}: more than the {MAX_SWEEP_POINTS:,} values a sweep may have (MAX_SWEEP_POINTS)"
         )
     return [parse_quantity(t, unit, what=what) for t in items]
+
+
+def quantity_text(value: float, unit: str) -> str:
+    """``"0.523599 rad (30 deg)"``: a value in its SI unit for a message, an angle (rad, rad/s)
+    also in degrees."""
+    text = f"{value:g} {unit}"
+    if unit.startswith("rad") and math.isfinite(value):
+        text += f" ({math.degrees(value):.4g} {unit.replace('rad', 'deg')})"
+    return text
+
+
+def limits_text(lower: float, upper: float, unit: str) -> str:
+    """``"[-0.436332, 0.436332] rad ([-25, 25] deg)"``: a range for a message, an angle's also in
+    degrees."""
+    text = f"[{lower:g}, {upper:g}] {unit}"
+    if unit.startswith("rad"):
+        text += f" ([{math.degrees(lower):.4g}, {math.degrees(upper):.4g}] {unit.replace('rad', 'deg')})"
+    return text

@@ -8,7 +8,6 @@ over each output step ``dt`` (zero-order hold, as a sampled control system appli
 from __future__ import annotations
 
 import csv
-import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -23,6 +22,7 @@ from ocp.core.files import atomic_path
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.core.units import limits_text, quantity_text
 from ocp.physics.atmosphere import check_altitude
 from ocp.simulation.rk4 import rk4_step_function
 
@@ -297,12 +297,10 @@ def _check_within_limits(schema, values: np.ndarray, what: str) -> None:
     i = int(np.flatnonzero(bad.any(axis=1))[0])
     var = schema.variables[i]
     value = values[i][bad[i]][0]
-    shown = f"{value:g} {var.unit}"
-    limits = f"[{var.lower:g}, {var.upper:g}] {var.unit}"
-    if var.unit == "rad":
-        shown += f" ({math.degrees(value):.4g} deg)"
-        limits += f" ([{math.degrees(var.lower):.4g}, {math.degrees(var.upper):.4g}] deg)"
-    raise InputError(f"simulate: {what} {var.name} = {shown} is outside its limits {limits}")
+    raise InputError(
+        f"simulate: {what} {var.name} = {quantity_text(value, var.unit)} is outside its limits "
+        f"{limits_text(var.lower, var.upper, var.unit)}"
+    )
 
 
 def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.ndarray:

@@ -21,6 +21,7 @@ import numpy as np
 from ocp.core.errors import InputError, UnknownNameError, shorten
 from ocp.core.limits import LOAD_FACTOR_MAX, PLAUSIBLE_FACTOR, RATE_MAX, SPEED_MAX
 from ocp.core.model import Model
+from ocp.core.units import limits_text, quantity_text
 from ocp.physics.atmosphere import ALTITUDE_MAX, ALTITUDE_MIN
 
 ROLL_AXES = ("stability", "body")
@@ -330,14 +331,14 @@ def _check_fixed_controls(model: Model, fixed: dict[str, float], enforce_limits:
         var = model.controls[name]
         if enforce_limits and not var.lower <= value <= var.upper:
             raise InputError(
-                f"trim: fix {name} = {value:g} {var.unit} is outside its limits [{var.lower:g}, "
-                f"{var.upper:g}] {var.unit}; fix it within them, or trim with enforce_limits=False "
-                "(--ignore-limits)"
+                f"trim: fix {name} = {quantity_text(value, var.unit)} is outside its limits "
+                f"{limits_text(var.lower, var.upper, var.unit)}; fix it within them, or trim with "
+                "enforce_limits=False (--ignore-limits)"
             )
         if abs(value) > PLAUSIBLE_FACTOR * var.nominal:
             raise InputError(
-                f"trim: fix {name} = {value:g} {var.unit} is implausible (more than "
-                f"{PLAUSIBLE_FACTOR:g} times its nominal magnitude {var.nominal:g} {var.unit})"
+                f"trim: fix {name} = {quantity_text(value, var.unit)} is implausible (more than "
+                f"{PLAUSIBLE_FACTOR:g} times its nominal magnitude {quantity_text(var.nominal, var.unit)})"
             )
 
 

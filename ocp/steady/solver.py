@@ -18,6 +18,7 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.core.units import quantity_text
 from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
@@ -408,10 +409,10 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
         span = max(abs(hi - lo), var.nominal) if math.isfinite(hi - lo) else var.nominal
         if math.isfinite(hi) and value >= hi - 1e-6 * span:
             where = "past" if value > hi + 1e-6 * span else "at"
-            at_limits.append(f"{var.name} {where} its upper limit {_with_degrees(hi, var.unit)}")
+            at_limits.append(f"{var.name} {where} its upper limit {quantity_text(hi, var.unit)}")
         elif math.isfinite(lo) and value <= lo + 1e-6 * span:
             where = "past" if value < lo - 1e-6 * span else "at"
-            at_limits.append(f"{var.name} {where} its lower limit {_with_degrees(lo, var.unit)}")
+            at_limits.append(f"{var.name} {where} its lower limit {quantity_text(lo, var.unit)}")
     # a residual that is not finite is the worst of all and always named (NaN is above no tolerance)
     failed = [(n, v) for n, v in point.residuals.items() if not abs(v) <= RESIDUAL_TOLERANCE]
     failed.sort(key=lambda kv: (math.isfinite(kv[1]), -abs(kv[1]) if math.isfinite(kv[1]) else 0.0))
@@ -438,11 +439,6 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
     elif not_finite or status == "Invalid_Number_Detected":
         parts.append("the equations gave a number that is not finite: check the parameters and the condition")
     return "; ".join(parts)
-
-
-def _with_degrees(value: float, unit: str) -> str:
-    text = f"{value:g} {unit}"
-    return f"{text} ({math.degrees(value):.4g} deg)" if unit == "rad" else text
 
 
 def _buffered(owner, key: str, function):
