@@ -156,6 +156,7 @@ CLI_CASES = [
     cli("trim-mass-tiny", "trim beaver --set mass=1e-300", 2, "parameter 'mass' = 1e-300 kg", "allowed [0.00228"),
     cli("trim-mass-huge", "trim beaver --set mass=1e308 --json", 2, "parameter 'mass' = 1e+308 kg", "allowed ["),
     cli("trim-fix-huge", "trim beaver --fix elevator=1e308", 2, "fix elevator = 1e+308 rad", "outside its limits"),
+    cli("trim-fix-past-travel", "trim beaver --fix elevator=40deg", 2, "fix elevator = 0.698132 rad (40 deg)", "[-0.349066, 0.349066] rad ([-20, 20] deg)"),
     cli("trim-fix-huge-no-limits", "trim beaver --fix elevator=1e308 --ignore-limits --json", 2, "fix elevator"),
     cli("trim-fix-unknown", "trim beaver --fix throttle=1", 2, "unknown control 'throttle'", "allowed: elevator"),
     cli("trim-fix-no-value", "trim beaver --fix elevator", 2, "--fix expects NAME=VALUE"),
