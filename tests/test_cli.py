@@ -87,3 +87,15 @@ def test_a_command_line_loads_only_its_own_command():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().splitlines()[-1] == "['ocp.cli.models_command']"
+
+
+@pytest.mark.parametrize("args", [["-h", "trim"], ["--help", "sweep"]])
+def test_help_before_a_command_lists_every_command(capsys, args):
+    with pytest.raises(SystemExit) as info:
+        main(args)
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    assert all(
+        name in out
+        for name in ("models", "simulate", "trim", "linearize", "sweep", "solve", "codegen", "run")
+    )

@@ -184,10 +184,20 @@ def test_a_sweep_grid_array_is_checked_as_a_list_is(beaver, values, message):
     "name, value, hinted",
     [("heading", 90.0, True), ("climb_angle", 5.0, True), ("climb_angle", 2.5, True),
      ("heading", math.radians(400.0), False), ("climb_angle", math.radians(120.0), False),
-     ("climb_angle", 1.6, False)],
+     ("climb_angle", 1.6, False), ("turn_rate", 100.0, True)],
 )  # fmt: skip
 def test_a_bare_number_of_degrees_is_told_to_write_deg(beaver, name, value, hinted):
-    """The hint is for a number typed without a unit, not for one converted from degrees."""
+    """The hint is for a number typed without a unit, not for one converted from degrees; the unit
+    it gives is one the condition takes (deg/s for a rate)."""
     with pytest.raises(InputError) as info:
         make_condition(beaver, speed=45.0, **{name: value})
     assert ("write " in str(info.value)) is hinted, str(info.value)
+    if hinted:
+        written = str(info.value).split("(write ")[1].split(" for degrees")[0]
+        unit = dataclasses.fields(TrimCondition)[FIELD_NAMES.index(name)].metadata["unit"]
+        assert parse_quantity(written, unit) == pytest.approx(math.radians(value))
+
+
+def test_a_masked_grid_array_is_refused():
+    with pytest.raises(InputError, match="must be numbers"):
+        ocp.sweep("beaver", {"speed": np.ma.array([40.0, 50.0, 60.0], mask=[0, 1, 0])})

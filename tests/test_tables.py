@@ -137,6 +137,21 @@ def test_a_symbolic_lookup_is_the_sum_of_its_terms_to_the_bit(rng, kind):
         assert np.array_equal(np.asarray(got(x, y)), np.asarray(want(x, y)))
 
 
+def test_a_lookup_of_a_vector_argument_is_entry_by_entry_and_a_zero_table_is_zero(rng):
+    values = rng.normal(size=GRID_X.size)
+    axis = Axis(GRID_X, "linear")
+    x = ca.SX.sym("x", 3)
+    f = ca.Function("f", [x], [lookup1(axis.basis(x), values)])
+    points = np.array([-12.0, 3.3, 40.0])
+    expected = [float(lookup1(axis.basis(float(p)), values)) for p in points]
+    np.testing.assert_allclose(np.asarray(f(points)).ravel(), expected, rtol=1e-13, atol=1e-13)
+    y = ca.SX.sym("y")
+    assert lookup1(axis.basis(y), np.zeros(GRID_X.size)) == 0
+    assert lookup2(axis.basis(y), Axis(GRID_Y).basis(y), np.zeros((GRID_Y.size, GRID_X.size))) == 0
+    with pytest.raises(ValueError):
+        lookup1(axis.basis(y), values[:-1])
+
+
 def test_linear_slope_on_a_breakpoint_is_the_mean_of_the_two_segments(rng):
     values = rng.normal(size=GRID_X.size)
     axis = Axis(GRID_X, "linear")

@@ -89,8 +89,7 @@ def _run(argv: list[str] | None) -> int:
     from ocp.core.errors import OcpError, shorten
 
     words = sys.argv[1:] if argv is None else argv
-    command = next((w for w in words if not w.startswith("-")), None)
-    parser = build_parser(only=command)
+    parser = build_parser(only=words[0] if words else None)  # a command line that starts with its command
     args = parser.parse_args(argv)
     try:
         if args.jsbsim_root is not None:

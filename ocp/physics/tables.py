@@ -112,7 +112,9 @@ def lookup1(basis: Sequence, values: Sequence[float]):
     if isinstance(basis, IndexedAxis):
         return indexed_lookup1(basis, values)
     if _symbolic(basis):
-        return ca.mtimes(_sparse([values]), ca.vertcat(*basis))
+        if len(values) != len(basis):
+            raise ValueError(f"{len(values)} table values for {len(basis)} breakpoints")
+        return _product(_sparse([values]), ca.vertcat(*basis))
     return sum(v * b for v, b in zip(values, basis, strict=True) if v != 0.0)
 
 
@@ -126,15 +128,28 @@ def lookup2(basis_first: Sequence, basis_second: Sequence, data: Sequence[Sequen
     if isinstance(basis_second, IndexedAxis):
         basis_second = basis_second.hinge()
     if _symbolic(basis_first) and _symbolic(basis_second):
-        return ca.mtimes(ca.vertcat(*basis_second).T, ca.mtimes(_sparse(data), ca.vertcat(*basis_first)))
+        table = _sparse(data)
+        if table.shape != (len(basis_second), len(basis_first)):
+            raise ValueError(
+                f"a {table.shape[0]} x {table.shape[1]} table for {len(basis_second)} x {len(basis_first)} breakpoints"
+            )
+        return _product(ca.vertcat(*basis_second).T, ca.mtimes(table, ca.vertcat(*basis_first)))
     return sum(bs * lookup1(basis_first, row) for bs, row in zip(basis_second, data, strict=True)
                if any(v != 0.0 for v in row))  # fmt: skip
 
 
 def _symbolic(basis: Sequence) -> bool:
-    """An SX basis: its lookups are built as sparse products (the same expression, the terms of zero
-    entries left out as in the sums, built in CasADi rather than term by term in Python)."""
-    return any(isinstance(b, ca.SX) for b in basis)
+    """A basis of scalar SX expressions (numbers among them): its lookups are built as sparse
+    products (the same expression, the terms of zero entries left out as in the sums, built in
+    CasADi rather than term by term in Python). Vector arguments keep the sums, entry by entry."""
+    scalar = all(isinstance(b, int | float) or (isinstance(b, ca.SX) and b.shape == (1, 1)) for b in basis)
+    return scalar and any(isinstance(b, ca.SX) for b in basis)
+
+
+def _product(row, column):
+    """``row @ column`` (1 x 1), or the number 0 where no term is left (as the sums give)."""
+    value = ca.mtimes(row, column)
+    return value if value.nnz() else 0
 
 
 def _sparse(rows: Sequence[Sequence[float]]) -> ca.DM:

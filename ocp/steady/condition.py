@@ -320,7 +320,10 @@ def _range_message(f, value: float) -> str:
     # a bare number of degrees (5, 30, 90, 2.5): what a value converted from a unit never looks like
     typed = abs(value) >= 2.0 and round(value, 1) == value
     if scale != 1.0 and typed and inside_range(f.name, math.radians(value)):
-        message += f"; a number without a unit is in {f.metadata['unit']} (write {value:g}deg for degrees)"
+        own = f.metadata["unit"]
+        message += (
+            f"; a number without a unit is in {own} (write {value:g}{own.replace('rad', 'deg')} for degrees)"
+        )
     return message
 
 

@@ -200,7 +200,7 @@ def _grid_values(name: str, values) -> list[float]:
         )
     if len(values) > MAX_SWEEP_POINTS:
         check_count(len(values), MAX_SWEEP_POINTS, f"sweep: values of '{name}'", "MAX_SWEEP_POINTS")
-    if isinstance(values, np.ndarray) and values.ndim == 1 and values.dtype.kind in "fiu":
+    if type(values) is np.ndarray and values.ndim == 1 and values.dtype.kind in "fiu":  # not masked
         numbers = values.astype(float)
         if numbers.size and np.all(np.isfinite(numbers)):
             return numbers.tolist()  # an array of finite numbers: checked at once
