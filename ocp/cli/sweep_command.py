@@ -162,12 +162,13 @@ def run(args) -> int:
         )
     csv_path = writable_path(args.csv, "--csv")
     plot_path = checked_plot_path(args.plot)
-    if args.workers > 1 or args.executor == "dask" or args.scheduler:
-        sweep_conditions(model, grid, **kwargs)  # every value checked before workers start
-    executor, close = make_executor(args.executor, args.workers, args.scheduler)
+    parallel = args.workers > 1 or args.executor == "dask" or args.scheduler
     progress = None if args.quiet else ProgressBar()
-    if progress is not None and builds_first(model, math.prod(len(v) for v in grid.values())):
-        sweep_conditions(model, grid, **kwargs)  # a grid it refuses is refused before the note
+    note = progress is not None and builds_first(model, math.prod(len(v) for v in grid.values()))
+    if parallel or note:  # every value checked before workers start, or before the note
+        sweep_conditions(model, grid, **kwargs)
+    executor, close = make_executor(args.executor, args.workers, args.scheduler)
+    if note:
         sys.stderr.write(
             f"building the compiled trim of {model.label} first (once for this model and version of ocp; "
             "a few seconds)\n"
