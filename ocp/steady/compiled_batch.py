@@ -25,7 +25,7 @@ from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_matr
 from ocp.steady.newton import TARGET
 from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
-from ocp.steady.solver import Prepared, _trim_point, compiled_setups
+from ocp.steady.solver import Prepared, _trim_point, compiled_setups, trim_units
 
 
 def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
@@ -36,9 +36,9 @@ def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
 def compiled_block(
     model: Model, conditions: Sequence
 ) -> Iterator[tuple[TrimPoint | None, np.ndarray | None]]:
-    """For each condition in order (a block of :data:`ocp.steady.batch.BLOCK` at most): (its TrimPoint by the compiled path or
-    None, the physics guess the compiled Newton started from or None where it did not run), as
-    :func:`ocp.steady.solver.compiled_attempt`."""
+    """For each condition in order (a block of :data:`ocp.steady.batch.BLOCK` at most): (its
+    TrimPoint by the compiled path or None, the physics guess the compiled Newton started from or
+    None where it did not run), as :func:`ocp.steady.solver.compiled_attempt`."""
     kinds = [covered_kind(model, cond) for cond in conditions]
     results: dict[int, tuple] = {}
     for kind in set(kinds) - {None}:
@@ -116,8 +116,7 @@ def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y,
                      int(iterations[b]), elapsed, R[:, b], Y[:, b], outside[b]) if converged[b] else None
             for b, cond in enumerate(conditions)
         ]  # fmt: skip
-    units = model.units
-    units["turn_rate"] = "rad/s"
+    units = trim_units(model)
     residual_names = tuple(problem.constraint_names)
     same = {**TrimPoint.plain_defaults(), "model": model.name, "success": True, "status": "Newton_Converged",
             "solve_time_s": elapsed, "method": "newton", "compiled": True, "_model": model}  # fmt: skip

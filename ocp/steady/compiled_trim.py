@@ -1,10 +1,10 @@
 """The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
-Newton step of the trim NLP (residuals, exact Jacobian, QR solve), the NLP's IPOPT derivatives
-(gradient, constraint Jacobian, Lagrangian Hessian) and the model's outputs, built as C once per
-model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run the damped Newton
-iterations of the Python path (:func:`ocp.steady.newton.newton_function`: the whole loop, one call)
-on compiled functions instead of CasADi's virtual machine, and IPOPT, where a covered condition needs it, the same iterations on compiled
-derivatives.
+Newton loop of the trim NLP (:func:`ocp.steady.newton.newton_function`: every iteration and halving
+of the Python path's, on the exact Jacobian and a QR solve, in one call), the NLP's IPOPT
+derivatives (gradient, constraint Jacobian, Lagrangian Hessian) and the model's outputs, built as C
+once per model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run them instead of
+CasADi's virtual machine, and IPOPT, where a covered condition needs it, the same iterations on
+compiled derivatives.
 
 What it covers: level, climbing and turning flight at a given climb angle (``speed``,
 ``altitude``, ``climb_angle``, ``turn_rate`` or none, ``heading``, any ``parameters``), with the
@@ -143,8 +143,8 @@ def compiled_trim(model: Model, kind: str, build: bool = True) -> CompiledTrim |
         state["uses"] = state.get("uses", 0) + 1
     library = state.get("library")
     if library is None:
-        # one thread finds the library (its fingerprint parses the package's sources, which
-        # Python 3.11 cannot do in two threads at once) and builds it; the others wait for it
+        # one thread finds the library (its fingerprint reads the package's sources) and builds it;
+        # the others wait for it instead of building it too
         with _LIBRARY_LOCK:
             library = state.get("library")
             if library is None:
@@ -225,12 +225,11 @@ def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function,
     for kind, name in _names(model).items():
         straight = kind == "straight"
         try:
-            square_problem(model, straight)
+            _, _, lbx, ubx = square_problem(model, straight)
         except ModelError:
             continue
         guess = guess_function(model, f"{name}_guess", straight)
         step = step_function(model, f"{name}_step", straight)
-        _, _, lbx, ubx = square_problem(model, straight)
         newton = newton_function(step, lbx != ubx, f"{name}_newton")
         derivatives = nlp_derivative_functions(model, name, straight)
         functions += [guess, step, newton, *derivatives]

@@ -145,9 +145,9 @@ def pitch_control(model: Model) -> str | None:
 
 
 def _scan_functions(model: Model):
-    """``(x, u, p) -> load factor``, ``-> V_dot`` and ``-> q_dot`` over the guess scan's columns: only what the
-    guess needs of the model (CasADi prunes the rest), mapped and expanded into one graph, on
-    preallocated buffers (built once per thread)."""
+    """``(x, u, p) -> load factor``, ``-> V_dot`` and ``-> q_dot`` (None without a pitch control)
+    over the guess scan's columns: only what the guess needs of the model (CasADi prunes the rest),
+    mapped and expanded into one graph, on preallocated buffers (built once per thread)."""
 
     def scan(function: ca.Function, index: int) -> BufferedFunction:
         inputs = function.sx_in() if function.is_a("SXFunction") else function.mx_in()
@@ -158,11 +158,10 @@ def _scan_functions(model: Model):
         return BufferedFunction(mapped)
 
     def build():
-        q = model.states.index("q") if "q" in model.states else 0
         return (
             scan(model.output_function, model.outputs.index("load_factor")),
             scan(model.dynamics, model.states.index("V")),
-            scan(model.dynamics, q),
+            scan(model.dynamics, model.states.index("q")) if pitch_control(model) else None,
         )
 
     return cached(model, "trim_scan", build, per_thread=True)

@@ -20,7 +20,8 @@ from ocp.core.fastcall import BufferedFunction
 
 MAX_ITERATIONS = 20
 MAX_HALVINGS = 10
-TARGET = 1e-10  # largest scaled residual at which the iteration stops (1e-12 to 1e-11 in SI, far below the trim tolerance)
+#: largest scaled residual at which the iteration stops (1e-12 to 1e-11 in SI; the trim tolerance is 1e-8)
+TARGET = 1e-10
 
 
 def _evaluator(problem) -> BufferedFunction:

@@ -362,16 +362,13 @@ def _trim_point(
     else:
         max_residual = 0.0
     status = stats.get("return_status", "unknown")
-    if y_values is not None:
-        pass
-    elif compiled is not None:
+    if y_values is None and compiled is not None:
         y_values = compiled[1].outputs(x, u, p)
-    else:
+    elif y_values is None:
         y_values = _buffered(model, "trim_outputs", model.output_function)(x, u, p)[0].copy()
     y = model.outputs.to_dict(y_values)
     y["turn_rate"] = float(aux[0])
-    units = model.units
-    units["turn_rate"] = "rad/s"
+    units = trim_units(model)
     finite = all(map(math.isfinite, z.tolist()))
     success = status in SOLVED and finite and max_residual <= RESIDUAL_TOLERANCE
     singular = model.singularity(x.reshape(-1, 1)) if finite else None
@@ -439,6 +436,12 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
     elif not_finite or status == "Invalid_Number_Detected":
         parts.append("the equations gave a number that is not finite: check the parameters and the condition")
     return "; ".join(parts)
+
+
+def trim_units(model: Model) -> dict[str, str]:
+    """The SI unit of every named value of a trim: the model's, and its turn rate's (rad/s; a
+    TrimPoint's outputs carry the turn rate)."""
+    return {**model.units, "turn_rate": "rad/s"}
 
 
 def _buffered(owner, key: str, function):

@@ -2,8 +2,8 @@
 
 It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, speed,
 altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic
-physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha and of V_dot over
-the climb control, their first roots), then Newton iterations on the same scaled equations with the
+physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha, of q_dot over the
+pitch control and of V_dot over the climb control, their first roots), then Newton iterations on the same scaled equations with the
 exact Jacobian: the first FIRST_STEPS written out as straight-line code (the Jacobian and its QR
 solve as expressions, no loop and no test: from the physics guess they usually converge), then,
 only when the residual is still above the root-finder's tolerance, CasADi's ``fast_newton`` from
