@@ -302,14 +302,17 @@ def _range_message(f, value: float) -> str:
     """ "trim: speed = 0 m/s is outside the allowed range 0 to 343 m/s (0 itself excluded)", with
     angles also in degrees and a hint where the number was meant in degrees."""
     (lo, hi), (open_lo, open_hi), unit = f.metadata["limits"], f.metadata["open"], f.metadata["unit"]
-    unit = "" if unit == "-" else f" {unit}"
-    shown, ends, scale = f"{value:g}{unit}", (lo, hi), 1.0
-    if unit.startswith(" rad"):
-        unit, scale = unit.replace("rad", "deg"), math.degrees(1.0)
-        if abs(value) < 1e300:
-            shown += f" ({value * scale:g}{unit})"
-    allowed = f"{lo * scale:g} to {hi * scale:g}{unit}"
-    excluded = [f"{end * scale:g}" for end, out in zip(ends, (open_lo, open_hi), strict=True) if out]
+    angle = unit.startswith("rad")
+    shown_unit, scale = (unit.replace("rad", "deg"), math.degrees(1.0)) if angle else (unit, 1.0)
+
+    def with_unit(number: float, name: str) -> str:
+        return f"{number:g}" if name == "-" else f"{number:g} {name}"
+
+    shown = with_unit(value, unit)
+    if angle and abs(value) < 1e300:
+        shown += f" ({with_unit(value * scale, shown_unit)})"
+    allowed = f"{lo * scale:g} to {with_unit(hi * scale, shown_unit)}"
+    excluded = [f"{end * scale:g}" for end, out in ((lo, open_lo), (hi, open_hi)) if out]
     if len(excluded) == 2:
         allowed += " (the ends excluded)"
     elif excluded:
@@ -319,11 +322,8 @@ def _range_message(f, value: float) -> str:
     message = f"trim: {f.name} = {shown} is outside the allowed range {allowed}"
     # a bare number of degrees (5, 30, 90, 2.5): what a value converted from a unit never looks like
     typed = abs(value) >= 2.0 and round(value, 1) == value
-    if scale != 1.0 and typed and inside_range(f.name, math.radians(value)):
-        own = f.metadata["unit"]
-        message += (
-            f"; a number without a unit is in {own} (write {value:g}{own.replace('rad', 'deg')} for degrees)"
-        )
+    if angle and typed and inside_range(f.name, math.radians(value)):
+        message += f"; a number without a unit is in {unit} (write {value:g}{shown_unit} for degrees)"
     return message
 
 
