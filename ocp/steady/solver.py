@@ -19,7 +19,7 @@ from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.core.units import quantity_text
-from ocp.steady.compiled_trim import compiled_trim, condition_vector, covered_kind
+from ocp.steady.compiled_trim import compiled_trim, condition_matrix, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
 from ocp.steady.guess import initial_guess
 from ocp.steady.newton import compiled_newton, newton_solve
@@ -264,10 +264,11 @@ def compiled_setups(model: Model, kind: str, conditions) -> tuple:
     """(NLP, lbx, ubx, p) of conditions of a compiled kind, one column each (SI)."""
     problem, lbx, ubx, given = cached(model, ("compiled_trim_setup", kind), lambda: _template(model, kind),
                                       per_thread=True)  # fmt: skip
-    n, m = len(conditions), len(given)
+    n = len(conditions)
     LB, UB = np.repeat(lbx[:, None], n, axis=1), np.repeat(ubx[:, None], n, axis=1)
-    values = [(c.speed, c.altitude, c.heading, c.climb_angle, c.turn_rate)[:m] for c in conditions]
-    LB[given] = UB[given] = np.array(values, dtype=float).reshape(n, m).T
+    # the given unknowns (V, h, psi, gamma[, omega]) are rows (speed, altitude, heading, climb
+    # angle[, turn rate]) of the condition matrix
+    LB[given] = UB[given] = condition_matrix(conditions)[[0, 1, 4, 2, 3][: len(given)]]
     arrays = cached(model, "parameter_arrays", dict, per_thread=True)  # conditions mostly share theirs
     keys = [c.parameters for c in conditions]
     wanted = set(keys)
