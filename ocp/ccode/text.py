@@ -3,23 +3,13 @@ the example program (``main.c``) with its ``Makefile``."""
 
 from __future__ import annotations
 
-import re
 from string import Template
 
 import numpy as np
 
+from ocp.ccode.identifiers import c_identifier
 from ocp.core.errors import CodegenError
 from ocp.core.model import Model
-
-
-def c_identifier(text: str) -> str:
-    """``text`` as a C identifier: other characters become underscores; never a leading digit or
-    underscore (reserved)."""
-    ident = re.sub(r"[^0-9A-Za-z_]", "_", text).strip("_")
-    if not ident or ident[0].isdigit():
-        ident = "m_" + ident
-    return ident
-
 
 _KINDS = (("X", "states"), ("U", "controls"), ("P", "parameters"), ("Y", "outputs"))
 

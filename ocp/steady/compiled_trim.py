@@ -41,7 +41,7 @@ from ocp.steady.condition import TrimCondition
 from ocp.steady.newton import newton_function
 from ocp.steady.problem import IPOPT_OPTIONS
 from ocp.steady.symbolic_trim import guess_function, nlp_derivative_functions, square_problem, step_function
-from ocp.steady.trim_cache import _c_name, library_path
+from ocp.steady.trim_cache import c_name, library_path
 
 NLP_DERIVATIVES = ("grad_f", "jac_g", "hess_l")  # the IPOPT derivatives compiled per kind
 
@@ -210,12 +210,12 @@ def prepare_for_many(model: Model, count: int) -> None:
 
 
 def _names(model: Model) -> dict[str, str]:
-    c = _c_name(model)
+    c = c_name(model)
     return {"coordinated": f"{c}_trim", "straight": f"{c}_trim_straight"}
 
 
 def _outputs_name(model: Model) -> str:
-    return f"{_c_name(model)}_trim_outputs"
+    return f"{c_name(model)}_trim_outputs"
 
 
 def _functions(model: Model) -> tuple[list[ca.Function], list[tuple[ca.Function, ca.Function]]]:

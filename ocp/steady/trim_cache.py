@@ -13,6 +13,7 @@ from pathlib import Path
 
 import casadi as ca
 
+from ocp.ccode.identifiers import c_identifier
 from ocp.core.errors import CodegenError
 from ocp.core.model import Model
 
@@ -35,7 +36,7 @@ def library_path(model: Model) -> Path | None:
         return None
     if not os.access(folder, os.W_OK | os.X_OK):
         return None
-    return folder / f"trim-{_c_name(model)}-{fingerprint(model)[:20]}.so"
+    return folder / f"trim-{c_name(model)}-{fingerprint(model)[:20]}.so"
 
 
 def fingerprint(model: Model) -> str:
@@ -80,8 +81,8 @@ def _state_digest(model: Model) -> str:
 
 
 def _class_source(cls) -> str:
-    """A digest of the source files of the classes ``cls`` derives from (the whole file of each:
-    reading it costs a millisecond where finding the class in it cost tens), or their names."""
+    """A digest of the source files of the classes ``cls`` derives from (the whole file of each,
+    read as bytes: a millisecond, where parsing it for the class takes tens), or their names."""
     import sys
 
     digest = hashlib.sha256()
@@ -94,5 +95,6 @@ def _class_source(cls) -> str:
     return digest.hexdigest()
 
 
-def _c_name(model: Model) -> str:
-    return "".join(ch if ch.isalnum() else "_" for ch in model.name).lower() or "model"
+def c_name(model: Model) -> str:
+    """The model's name as a C identifier, lower case (the library's and its functions' names)."""
+    return c_identifier(model.name).lower()
