@@ -19,6 +19,7 @@ import numpy as np
 from ocp.core import interrupts
 from ocp.core.errors import InputError, SolveError
 from ocp.core.limits import MANEUVER_WALL_TIME_S
+from ocp.core.linear_algebra import MUMPS_OPTIONS, single_blas_thread
 from ocp.maneuvers.constraints import ConstraintSet
 from ocp.maneuvers.guess import duration_guess, phase_guess
 from ocp.maneuvers.iterations import IterationMonitor
@@ -212,6 +213,7 @@ class ManeuverNLP:
             "hessian_approximation": o["hessian"],
             "mu_strategy": "adaptive",
             "max_wall_time": MANEUVER_WALL_TIME_S,  # documented limit; ipopt= may override it
+            **MUMPS_OPTIONS,
         }
         ipopt.update(extra or {})
         ipopt.update(o["ipopt"])
@@ -226,9 +228,11 @@ class ManeuverNLP:
         if self.monitor is not None:
             opts["iteration_callback"] = self.monitor
         try:
-            return ca.nlpsol("maneuver", "ipopt", nlp, opts)
+            solver = ca.nlpsol("maneuver", "ipopt", nlp, opts)
         except RuntimeError as exc:
             raise InputError(f"cannot build the IPOPT solver: {str(exc).splitlines()[-1]}") from None
+        single_blas_thread()
+        return solver
 
     def _derivative_mode(self) -> str:
         """How the NLP's derivatives are built: ``"nodes"`` (assembled from one node's symbolic
