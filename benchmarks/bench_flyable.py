@@ -3,7 +3,8 @@ maneuver scenario is solved whole process (``ocp solve FILE --json --quiet``, ti
 command's start to its end), interleaved: as shipped; with the control-rate regularization off
 (``[solve] regularization = 0``); and, as the baseline, with the NLP's derivatives taken from the
 whole NLP expanded to one SX graph (``[solve] expand = true``) instead of assembled from one node's
-derivatives (the default, :mod:`ocp.maneuvers.node_derivatives`). Per run: the time, NLP build and
+derivatives (the default, :mod:`ocp.maneuvers.node_derivatives`). Each round also makes a first run: the shipped scenario with
+an empty cache (nothing compiled yet; it starts the compilation, whose end the benchmark awaits). Per run: the time, NLP build and
 IPOPT time, the objective (without the penalty), the penalty's value, the worst rate-limit
 violation on the dense grid (as a fraction of the limit), and per control its chattering ratio
 (total variation against the smoothed one's; 1 is smooth) and its largest node-to-node jump.
@@ -11,7 +12,7 @@ violation on the dense grid (as a fraction of the limit), and per control its ch
 Run: ``python benchmarks/bench_flyable.py [--repeat 3] [--only NAME]``; writes
 ``benchmarks/results/flyable.json``.
 Aims: rate limits within 1e-6 of their limit on the dense grid; the F-16 reversal under 3 s and the
-loop (from its automatic guess) under 10 s, whole process.
+loop (from its automatic guess) under 10 s, whole process, as shipped and on a first run.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import argparse
 import json
 import math
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -51,8 +53,10 @@ VARIANTS = {
 }
 
 
-def solve(path: Path, compiled: str = "auto") -> tuple[float, dict]:
+def solve(path: Path, compiled: str = "auto", cache: Path | None = None) -> tuple[float, dict]:
     env = {**os.environ, "OCP_COMPILED_NODES": compiled}
+    if cache is not None:
+        env["OCP_CACHE_DIR"] = str(cache)
     start = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-m", "ocp", "solve", str(path), "--json", "--quiet"],
@@ -95,7 +99,7 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--only", choices=SCENARIOS)
     args = parser.parse_args(argv)
-    results, first_runs = {}, {}
+    results = {}
     with tempfile.TemporaryDirectory() as tmp:
         cache = Path(tmp) / "cache"
         os.environ["OCP_CACHE_DIR"] = str(cache)  # an empty cache of the run's own
@@ -106,11 +110,16 @@ def main(argv=None) -> int:
                 files[kind] = shipped if line is None else Path(tmp) / f"{name}_{kind.replace(' ', '_')}.toml"
                 if line is not None:
                     files[kind].write_text(with_solve_option(shipped.read_text(), line))
-            # the first solve of the model: nothing compiled yet; it starts the compilation
-            first_runs[name] = summary(*solve(shipped))
-            wait_for_compilation(cache)
             runs = {kind: [] for kind in VARIANTS}
-            for _ in range(args.repeat):  # interleaved
+            firsts = []
+            for round_ in range(args.repeat):  # interleaved
+                # a first solve of the model: nothing compiled yet; it starts the compilation (the
+                # first round's fills the cache of the other runs, the later ones a cache of their own)
+                fresh = cache if round_ == 0 else Path(tmp) / f"first-{name}-{round_}"
+                firsts.append(summary(*solve(shipped, cache=fresh)))
+                wait_for_compilation(fresh)
+                if fresh != cache:
+                    shutil.rmtree(fresh, ignore_errors=True)
                 for kind, path in files.items():
                     runs[kind].append(summary(*solve(path, VARIANTS[kind][1])))
                 wait_for_compilation(cache)  # the unregularized NLP's own node functions
@@ -123,7 +132,12 @@ def main(argv=None) -> int:
                 }
                 for kind, rs in runs.items()
             }
-            results[name]["first run"] = first_runs[name]
+            results[name]["first run"] = {
+                **firsts[-1],
+                "seconds": statistics.median(r["seconds"] for r in firsts),
+                "build_time_s": statistics.median(r["build_time_s"] or 0.0 for r in firsts),
+                "ipopt_time_s": statistics.median(r["ipopt_time_s"] or 0.0 for r in firsts),
+            }
     print(
         f"\n{'scenario':<22} {'run':<16} {'time':>8} {'ratio':>6} {'build':>7} {'IPOPT':>7} {'iter':>5} {'ok':>3} "
         f"{'objective':>13} {'penalty':>9} {'rate viol.':>10}"
@@ -156,10 +170,11 @@ def main(argv=None) -> int:
         print(f"  {name}: " + ", ".join(parts))
     for name, aim in AIMS_S.items():
         if name in results:
-            s = results[name]["shipped"]
-            print(
-                f"{name}: {s['seconds']:.2f} s whole process (aim <= {aim:g} s: {'met' if s['seconds'] <= aim else 'missed'})"
-            )
+            for kind in ("shipped", "first run"):
+                t = results[name][kind]["seconds"]
+                print(
+                    f"{name}, {kind}: {t:.2f} s whole process (aim <= {aim:g} s: {'met' if t <= aim else 'missed'})"
+                )
     worst = max(r["shipped"]["worst_rate_violation"] for r in results.values())
     print(f"worst rate-limit violation on the dense grid: {worst:.2e} of the limit (aim <= {AIM_RATE:g}: "
           f"{'met' if worst <= AIM_RATE else 'missed'})")  # fmt: skip

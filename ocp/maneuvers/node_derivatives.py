@@ -136,7 +136,8 @@ class NodeDerivatives:
 
         lam_f, lam_g = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", ng)
         lag = lam_f * fo + ca.dot(lam_g, go)
-        grad_w, grad_z = ca.gradient(lag, ws), _rows(ca.gradient(lag, zs), iz)
+        grad_w, grad_z_all = ca.gradient(lag, ws), ca.gradient(lag, zs)
+        grad_z = _rows(grad_z_all, iz)
         outer_grad = [fo, ca.jacobian(fo, ws).T, _rows(ca.jacobian(fo, zs).T, iz)]  # sparse
         outer_jac = [go, ca.jacobian(go, ws), _cols(ca.jacobian(go, zs), iz)]
         lf, lg = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", ng)
@@ -153,10 +154,12 @@ class NodeDerivatives:
         self.hess_lag = None
         if not hessian:  # a quasi-Newton solve: IPOPT approximates the Hessian itself
             return
+        # the gradients once (ca.hessian would take grad_w anew): the symmetric colouring of a
+        # Hessian, as the duration couples every node
         outer_hess = [
-            ca.hessian(lag, ws)[0],  # symmetric colouring: the duration couples every node
+            ca.jacobian(grad_w, ws, {"symmetric": True}),
             _cols(ca.jacobian(grad_w, zs), iz),
-            _cols(_rows(ca.jacobian(ca.gradient(lag, zs), zs), iz), iz),
+            _cols(_rows(ca.jacobian(grad_z_all, zs), iz), iz),
             grad_z,
         ]
         Hww, Hwz, Hzz, mu = self._outer("outer_hess", [ws, ps, zs, lam_f, lam_g], outer_hess, [w, p, lf, lg])

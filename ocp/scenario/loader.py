@@ -43,7 +43,7 @@ from importlib import resources
 from pathlib import Path
 
 from ocp.core.errors import OcpError, ScenarioError, shorten
-from ocp.scenario.tasks import TASK_CHECKS, TASK_KINDS
+from ocp.scenario.tasks import TASK_KINDS, task_check, task_runner
 from ocp.scenario.values import TaskResult, check_task_name, shared_models, variable_units
 
 MAX_SCENARIO_BYTES = 10_000_000
@@ -143,7 +143,7 @@ def check_scenario(data: dict) -> None:
     for k, task in enumerate(data["task"]):
         name = task_name(task, k)
         try:
-            TASK_CHECKS[task["kind"]](task, name)
+            task_check(task["kind"])(task, name)
         except ScenarioError:
             raise
         except OcpError as exc:  # name the task where the message does not
@@ -218,7 +218,7 @@ def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> li
         if progress:
             progress(f"[{k + 1}/{len(data['task'])}] {task['kind']} {name}")
         try:
-            result = TASK_KINDS[task["kind"]](task, out, name)
+            result = task_runner(task["kind"])(task, out, name)
         except OcpError as exc:
             from ocp.core import interrupts
 

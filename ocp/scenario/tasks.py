@@ -7,36 +7,34 @@ running anything (a scenario is checked whole before its first task runs).
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from pathlib import Path
 
-from ocp.scenario.linear_task import check_linearize_task, run_linearize_task
-from ocp.scenario.maneuver_task import check_solve_task, run_solve_task
-from ocp.scenario.trim_tasks import (
-    check_simulate_task,
-    check_sweep_task,
-    check_trim_task,
-    run_simulate_task,
-    run_sweep_task,
-    run_trim_task,
-)
 from ocp.scenario.values import TaskResult
 
 TaskRunner = Callable[[dict, Path, str], TaskResult]
 TaskCheck = Callable[[dict, str], object]
 
-TASK_CHECKS: dict[str, TaskCheck] = {
-    "trim": check_trim_task,
-    "sweep": check_sweep_task,
-    "simulate": check_simulate_task,
-    "linearize": check_linearize_task,
-    "solve": check_solve_task,
+#: kind -> (module, runner, check); a module is imported when a task of its kind is met, so that
+#: a scenario of maneuvers does not import the linear analysis, nor a trim scenario the maneuvers
+_TASKS: dict[str, tuple[str, str, str]] = {
+    "trim": ("ocp.scenario.trim_tasks", "run_trim_task", "check_trim_task"),
+    "sweep": ("ocp.scenario.trim_tasks", "run_sweep_task", "check_sweep_task"),
+    "simulate": ("ocp.scenario.trim_tasks", "run_simulate_task", "check_simulate_task"),
+    "linearize": ("ocp.scenario.linear_task", "run_linearize_task", "check_linearize_task"),
+    "solve": ("ocp.scenario.maneuver_task", "run_solve_task", "check_solve_task"),
 }
+TASK_KINDS: tuple[str, ...] = tuple(_TASKS)
 
-TASK_KINDS: dict[str, TaskRunner] = {
-    "trim": run_trim_task,
-    "sweep": run_sweep_task,
-    "simulate": run_simulate_task,
-    "linearize": run_linearize_task,
-    "solve": run_solve_task,
-}
+
+def task_runner(kind: str) -> TaskRunner:
+    """The function that runs a task of ``kind`` (one of TASK_KINDS)."""
+    module, runner, _ = _TASKS[kind]
+    return getattr(importlib.import_module(module), runner)
+
+
+def task_check(kind: str) -> TaskCheck:
+    """The function that checks a task of ``kind`` without running it (one of TASK_KINDS)."""
+    module, _, check = _TASKS[kind]
+    return getattr(importlib.import_module(module), check)
