@@ -116,7 +116,7 @@ class NodeDerivatives:
         # row a node does not read is not differentiated there (its multiplier is not 0 x inf)
         used = np.zeros(z.numel(), dtype=bool)
         for expr in (fo, go):
-            used[np.asarray(ca.jacobian(expr, zs).sparsity().get_col(), dtype=int)] = True
+            used[np.asarray(ca.jacobian_sparsity(expr, zs).get_col(), dtype=int)] = True
         nv = phi.size1_in(0)
         self.groups, iz, offset = [], [], 0
         for k, b in enumerate(blocks):
