@@ -18,6 +18,7 @@ command-line cases run a few at a time.
 from __future__ import annotations
 
 import concurrent.futures
+import csv
 import json
 import math
 import os
@@ -609,9 +610,16 @@ def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extr
     data = parse_json(out.decode())
     assert data["complete"] is False and data["interrupted"] is True
     assert 1 <= data["points"] < 900 and data["planned_points"] == 900
-    rows = (tmp_path / "out.csv").read_text().splitlines()
-    assert rows[0].startswith("speed [m/s],success")
-    assert len(rows) - 1 == data["points"] >= 1
+    with (tmp_path / "out.csv").open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0][:2] == ["speed [m/s]", "success"]
+    # a row for every grid point: the unfinished ones say so, with their speed
+    assert len(rows) - 1 == 900
+    status = rows[0].index("status")
+    missing = [r for r in rows[1:] if r[status] == "not_computed"]
+    assert len(missing) == 900 - data["points"]
+    assert sorted(float(r[0]) for r in rows[1:]) == pytest.approx(list(np.linspace(36, 54, 900)))
+    assert all(r[1] == "False" and "interrupted" in r[-1] for r in missing)
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
 
 
@@ -741,7 +749,7 @@ def test_a_failed_atomic_write_leaves_nothing(tmp_path):
     assert target.read_text() == "old\n" and [p.name for p in tmp_path.iterdir()] == ["out.csv"]
 
 
-def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch):
+def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch, tmp_path):
     from ocp.steady import batch, sweeping
 
     monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the Python path (the compiled one: next test)
@@ -762,6 +770,17 @@ def test_the_sweep_api_keeps_partial_results_on_interrupt(monkeypatch):
     assert [v["speed"] for v in partial.grid_values] == [40.0, 42.0]
     assert partial.complete is False and partial.to_dict()["planned_points"] == 4
     assert isinstance(info.value, KeyboardInterrupt)
+    assert partial.not_computed() == [{"speed": 44.0}, {"speed": 46.0}]
+    partial.to_csv(tmp_path / "partial.csv")
+    with (tmp_path / "partial.csv").open(newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [(r["speed [m/s]"], r["status"]) for r in rows] == [
+        ("40.0", rows[0]["status"]),
+        ("42.0", rows[1]["status"]),
+        ("44.0", "not_computed"),
+        ("46.0", "not_computed"),
+    ]
+    assert rows[0]["status"] != "not_computed" and rows[2]["state.alpha [rad]"] == ""
 
 
 def test_the_sweep_api_keeps_partial_results_on_interrupt_on_the_compiled_path(monkeypatch):

@@ -1,8 +1,9 @@
 """``ocp sweep MODEL --speed 40:60:21 --altitude 0,1000 [...] [--workers N] [--executor ...]``.
 
 Every value is checked before any worker starts. Ctrl-C (or SIGTERM) stops the sweep at once,
-cancels the work not started, writes the points finished so far (CSV, plot, JSON marked
-``"complete": false, "interrupted": true``) and exits with status 130.
+cancels the work not started, writes the points finished so far (CSV, with a ``not_computed`` row
+for each grid point not reached; plot; JSON marked ``"complete": false, "interrupted": true``) and
+exits with status 130.
 """
 
 from __future__ import annotations

@@ -38,6 +38,9 @@ from ocp.steady.condition import CONDITION_UNITS, check_numbers, make_condition,
 from ocp.steady.result import TrimPoint
 from ocp.steady.sweep_parallel import run_pieces, stop_requested
 
+#: the message of a grid point an interrupted sweep did not reach (its CSV row)
+NOT_COMPUTED = "not computed: the sweep was interrupted before this point"
+
 
 @dataclass
 class SweepResult:
@@ -82,6 +85,14 @@ class SweepResult:
             out.append(row)
         return out
 
+    def not_computed(self) -> list[dict[str, float]]:
+        """The grid values of the points an interruption left unsolved (grid order; none for a
+        complete sweep)."""
+        if self.complete:
+            return []
+        done = {tuple(v[n] for n in self.grid) for v in self.grid_values}
+        return [v for v in _grid_points(self.grid) if tuple(v[n] for n in self.grid) not in done]
+
     def to_dict(self) -> dict:
         return {
             "model": self.model,
@@ -98,15 +109,22 @@ class SweepResult:
         }
 
     def to_csv(self, path: str | Path) -> Path:
+        """Write :meth:`rows` to ``path`` (header: column names with their SI units); an interrupted
+        sweep's file also has a row for each grid point it did not reach (status ``not_computed``,
+        the grid values and the message only)."""
         path = Path(path)
         rows = self.rows()
         if not rows:
             raise InputError(f"the sweep has no finished point to write to '{shorten(str(path))}'")
         keys = list(rows[0])
+        # an interrupted sweep's file has a row for every grid point: those it did not reach say so
+        missing = [{**values, "success": False, "status": "not_computed", "message": NOT_COMPUTED}
+                   for values in self.not_computed()]  # fmt: skip
         with atomic_path(path, "CSV file") as temporary, temporary.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=keys)
+            writer = csv.DictWriter(fh, fieldnames=keys, restval="")
             writer.writerow(dict(zip(keys, self._csv_header(keys), strict=True)))
             writer.writerows(rows)
+            writer.writerows(missing)
         return path
 
     def _csv_header(self, keys: list[str]) -> list[str]:
