@@ -74,3 +74,18 @@ def test_smooth_table_options_trim_across_the_envelope():
     result = ocp.sweep(smooth, {"speed": [130.0, 180.0, 230.0, 280.0], "altitude": [0.0, 5000.0, 10000.0]})
     assert result.succeeded == len(result.points), result.report()
     assert max(p.max_residual for p in result.points) < 1e-9
+
+
+def test_a_trim_fixing_more_than_it_frees_says_so_and_prints_nothing_else(capsys):
+    """A fixed throttle in level flight: 11 conditions for 10 unknowns, generally no trim; the
+    message names the counts and what to free, and CasADi's own warning stays off stderr."""
+    f16 = ocp.load_model("f16")
+    with pytest.raises(ocp.TrimError) as info:
+        ocp.trim(f16, 150.0, fix={"throttle": 0.3})
+    message = str(info.value)
+    assert "leaves 10 unknowns free for 11 conditions" in message and "climb_angle='free'" in message
+    # where the extra conditions agree (the lateral ones of a symmetric aircraft), it trims
+    point = ocp.trim(f16, 150.0, fix={"aileron": 0.0, "rudder": 0.0})
+    assert point.success and abs(point.state["beta"]) < 1e-8
+    captured = capsys.readouterr()
+    assert "overconstrained" not in captured.err and "overconstrained" not in captured.out

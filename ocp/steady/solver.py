@@ -6,6 +6,7 @@ condition in :mod:`ocp.steady.condition`, the result in :mod:`ocp.steady.result`
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from dataclasses import dataclass
@@ -14,6 +15,7 @@ import numpy as np
 
 from ocp.core import interrupts
 from ocp.core.cache import cached
+from ocp.core.casadi_messages import OVERCONSTRAINED, without_warning
 from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
@@ -136,6 +138,11 @@ class Prepared:
     def square(self) -> bool:
         return int(np.sum(self.free)) == len(self.problem.constraint_names)
 
+    @property
+    def overdetermined(self) -> bool:
+        """More conditions than free unknowns: solvable only where the conditions agree."""
+        return int(np.sum(self.free)) < len(self.problem.constraint_names)
+
     def invalid_point(self, model: Model) -> TrimPoint:
         stats = {"return_status": "Invalid_Starting_Point", "iter_count": 0}
         return _trim_point(model, self, self.z0, stats, 0.0, "none")
@@ -225,10 +232,12 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
             return _trim_point(model, prepared, zs * prepared.problem.scale, stats, elapsed, "newton")
     problem = prepared.problem
     solver = _ipopt_solver(model, prepared)
+    quiet = without_warning(OVERCONSTRAINED) if prepared.overdetermined else contextlib.nullcontext()
     start = time.perf_counter()
-    sol = solver(
-        x0=prepared.z0 / problem.scale, lbx=prepared.lbs, ubx=prepared.ubs, lbg=0, ubg=0, p=prepared.pars
-    )
+    with quiet:  # the failure message names the counts (_failure_message)
+        sol = solver(
+            x0=prepared.z0 / problem.scale, lbx=prepared.lbs, ubx=prepared.ubs, lbg=0, ubg=0, p=prepared.pars
+        )
     elapsed = time.perf_counter() - start
     interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
     stats = solver.stats()
@@ -414,6 +423,7 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
     # a residual that is not finite is the worst of all and always named (NaN is above no tolerance)
     failed = [(n, v) for n, v in point.residuals.items() if not abs(v) <= RESIDUAL_TOLERANCE]
     failed.sort(key=lambda kv: (math.isfinite(kv[1]), -abs(kv[1]) if math.isfinite(kv[1]) else 0.0))
+    free = int(np.sum(lbx != ubx))
     solver = "Newton" if point.method == "newton" else "IPOPT"
     parts = [f"cannot trim {model.label} at {point.condition.describe()} ({solver}: {status})"]
     if status == "Invalid_Starting_Point":
@@ -429,6 +439,11 @@ def _failure_message(model, point, z, lbx, ubx, status, max_residual) -> str:
         parts.append(
             "the equations overflow at the starting point: check the parameters and the condition "
             "(a unit slip?); IPOPT was not started"
+        )
+    elif free < len(point.residuals):
+        parts.append(
+            f"the condition leaves {free} unknowns free for {len(point.residuals)} conditions, so it trims only "
+            "where they agree: free one (climb_angle='free', --climb-angle free) or fix fewer controls"
         )
     elif at_limits:
         parts.append("try enforce_limits=False (--ignore-limits) to see the unconstrained trim")
