@@ -3,15 +3,17 @@
 It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, speed,
 altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic
 physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha, of q_dot over the
-pitch control and of V_dot over the climb control, their first roots), then Newton iterations on the same scaled equations with the
-exact Jacobian: the first FIRST_STEPS written out as straight-line code (the Jacobian and its QR
-solve as expressions, no loop and no test: from the physics guess they usually converge), then,
-only when the residual is still above the root-finder's tolerance, CasADi's ``fast_newton`` from
-there (or, should those steps have left the finite numbers, from the guess); then the check: ``status`` 0
+pitch control and of V_dot over the climb control, their first roots), then Newton iterations on
+the same scaled equations with the exact Jacobian: the first FIRST_STEPS written out as straight-line
+code (the Jacobian and its QR solve as expressions, no loop and no test: from the physics guess
+they usually converge), then the check of their point; only where its largest scaled residual is
+above the Python trim's Newton target (:data:`ocp.steady.newton.TARGET`), one more step and its
+check, and only where that is still above it, CasADi's ``fast_newton`` from there (or, should the
+steps have left the finite numbers, from the guess) and its check. The check gives ``status`` 0
 when every steady residual is below the trim tolerance (``residual``, the largest, SI), every
 unknown inside its limits and the condition inside the ranges ``ocp.trim`` accepts (a positive
 speed, an altitude of the atmosphere model, ...), else 1 (no trim there: a wrong answer is never
-reported as one).
+reported as one); the same evaluation gives the scaled residual each test reads.
 
 Two kinds: the coordinated trim (the turn rate given, also zero: the slip ball centred), which
 ``ocp codegen --trim`` generates as ``<model>_trim``, and with ``straight=True`` the straight
@@ -35,13 +37,14 @@ from ocp.core.model import Model
 from ocp.physics.atmosphere import G0
 from ocp.steady.condition import inside_range, make_condition
 from ocp.steady.guess import SCAN_POINTS, pitch_control, scan_range
+from ocp.steady.newton import TARGET as NEWTON_TARGET
 from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 
 CONDITION = ("speed", "altitude", "climb_angle", "turn_rate", "heading")
 CONDITION_UNITS = ("m/s", "m", "rad", "rad/s", "rad")
 NEWTON_ITERATIONS = 30
-#: Newton steps of the trim solver written out before its root-finder takes over (module docstring)
-FIRST_STEPS = 3
+#: Newton steps of the trim solver written out before any test (module docstring)
+FIRST_STEPS = 2
 NEWTON_TOLERANCE = 1e-13  # the root-finder's: the largest scaled residual
 
 
@@ -93,26 +96,11 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     zk = zm
     for _ in range(FIRST_STEPS):
         zk = step(zk, qm_)
-    first = ca.Function(f"{name}_first_steps", [zm, qm_], [zk, ca.mmax(ca.fabs(residuals(zk, qm_)))])
+    first = ca.Function(f"{name}_first_steps", [zm, qm_], [zk])
     guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
 
-    # the steps, and the root-finder only where they have not converged: a branch in the C code,
-    # whose two sides take the steps' result (they compute nothing of what comes before them)
-    zs, zg, ns = (
-        ca.MX.sym("z_steps", len(free_index)),
-        ca.MX.sym("z_guess", len(free_index)),
-        ca.MX.sym("norm"),
-    )
-    qs = ca.MX.sym("q", q.numel())
-    finite = ca.logic_and(ns == ns, ns < ca.inf)
-    keep = ca.Function(f"{name}_converged", [zs, zg, ns, qs], [zs])
-    refine = ca.Function(f"{name}_refine", [zs, zg, ns, qs], [newton(ca.if_else(finite, zs, zg), qs)])
-    branch = ca.Function.if_else(f"{name}_branch", keep, refine)
-    cm, pm = ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())
-    qm = ca.vertcat(cm, pm)
-    z_guess = guess(cm, pm)
-    z_steps, steps_norm = first(z_guess, qm)
-    solved_mx = branch(steps_norm <= NEWTON_TOLERANCE, z_steps, z_guess, steps_norm, qm)
+    # the check of a point: its state, controls, status and largest SI residual, and the largest
+    # scaled residual (the Newton target's measure) from the same evaluation
     solved = ca.SX.sym("solved", len(free_index))
     z_scaled = _assemble(solved, free_index, [z / s for z, s in zip(z_fixed, scale, strict=True)], free)
     z = z_scaled * scale
@@ -126,10 +114,44 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
             inside = ca.logic_and(inside, z[i] < ubx[i])
     ok = ca.logic_and(ca.logic_and(inside, largest <= RESIDUAL_TOLERANCE), largest == largest)
     status = ca.if_else(ca.logic_and(ok, _valid_condition(c, straight)), 0, 1)
+    norm = ca.mmax(ca.fabs(r / problem.constraint_scales))
     check = ca.Function(
-        f"{name}_check", [solved, c, p], [z[:nx], z[nx : nx + nu], status, largest], {"cse": True}
+        f"{name}_check", [solved, c, p], [z[:nx], z[nx : nx + nu], status, largest, norm], {"cse": True}
     )
-    return ca.Function(name, [cm, pm], check(solved_mx, cm, pm),
+
+    # the steps, checked; where they have not reached the Python trim's Newton target, one more step,
+    # checked, and where that has not either, the root-finder from there: branches in the C code,
+    # each side taking what the check before it gave (computing nothing of what comes before it)
+    def branch_inputs():
+        checked = [ca.MX.sym(n, *check.size_out(k)) for k, n in enumerate(("x", "u", "status", "residual"))]
+        return checked, ca.MX.sym("norm"), ca.MX.sym("z", len(free_index)), ca.MX.sym("z_guess", len(free_index)), \
+            ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())  # fmt: skip
+
+    def finite(v):
+        return ca.logic_and(v == v, v < ca.inf)
+
+    def branch_function(label, outputs_of):
+        checked, n, zb, zg, cb, pb = branch_inputs()
+        return ca.Function(label, [*checked, n, zb, zg, cb, pb], outputs_of(checked, n, zb, zg, cb, pb))
+
+    keep = branch_function(f"{name}_converged", lambda checked, *_: checked)
+
+    def from_root(checked, n, zb, zg, cb, pb):
+        return check(newton(ca.if_else(finite(n), zb, zg), ca.vertcat(cb, pb)), cb, pb)[:4]
+
+    after_third = ca.Function.if_else(f"{name}_after_third", keep, branch_function(f"{name}_root", from_root))
+
+    def from_third(checked, n, zb, zg, cb, pb):
+        z3 = step(ca.if_else(finite(n), zb, zg), ca.vertcat(cb, pb))
+        *checked3, n3 = check(z3, cb, pb)
+        return after_third(n3 <= NEWTON_TARGET, *checked3, n3, z3, zg, cb, pb)
+
+    branch = ca.Function.if_else(f"{name}_branch", keep, branch_function(f"{name}_third_step", from_third))
+    cm, pm = ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())
+    z_guess = guess(cm, pm)
+    z_steps = first(z_guess, ca.vertcat(cm, pm))
+    *checked, n2 = check(z_steps, cm, pm)
+    return ca.Function(name, [cm, pm], branch(n2 <= NEWTON_TARGET, *checked, n2, z_steps, z_guess, cm, pm),
                        ["condition", "p"], ["x", "u", "status", "residual"])  # fmt: skip
 
 
