@@ -623,6 +623,18 @@ def test_an_interrupted_sweep_stops_promptly_and_keeps_its_points(tmp_path, extr
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
 
 
+def test_ctrl_c_during_a_maneuver_solve_says_interrupted_and_nothing_of_casadi(tmp_path):
+    # the conftest's OCP_COMPILED_NODES=0: IPOPT on the virtual machine, seconds of iterations
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "f16_heading_reversal.toml"
+    proc = _start(["solve", str(scenario)], tmp_path)
+    seen = _wait_for(proc, b"mesh 0: iteration")  # IPOPT is running
+    proc.send_signal(signal.SIGINT)
+    _out, err = _finish(proc, seen)
+    assert proc.returncode == 130, err
+    assert "CasADi" not in err and "Traceback" not in err
+    assert err.strip().splitlines()[-1] == "ocp: interrupted"
+
+
 def _library_loaded(pid: int) -> bool:
     try:
         return "casadi" in Path(f"/proc/{pid}/maps").read_text()

@@ -145,3 +145,27 @@ def test_a_scenario_input_that_is_not_understood_is_refused_before_anything_runs
     done = _ocp("run", "s.toml", "--out", "out", cwd=tmp_path)
     assert done.returncode == 2 and "needs doublet:amplitude:start:width" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_the_command_line_filter_drops_casadi_lines_it_names_and_passes_the_rest_at_once():
+    import io
+
+    from ocp.core.casadi_messages import LineFilter
+
+    out = io.StringIO()
+    stream = LineFilter(out, ("KeyboardInterruptException",))
+    stream.write("progress 1/3\r")
+    assert out.getvalue() == "progress 1/3\r", "text that is not CasADi's is written at once"
+    for piece in (
+        "CasADi - ",
+        "2026",
+        '-12 WARNING("',
+        "KeyboardInterruptException",
+        '") [ipopt_nlp.cpp:132]',
+        "]\n",
+    ):
+        stream.write(piece)  # CasADi writes its warning in pieces
+    for piece in ("CasADi - ", 'WARNING("another")', "\nnext line\n"):
+        stream.write(piece)
+    stream.flush()
+    assert out.getvalue() == 'progress 1/3\rCasADi - WARNING("another")\nnext line\n'

@@ -67,9 +67,14 @@ def _version() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     from ocp.core import interrupts
+    from ocp.core.casadi_messages import INTERRUPTED, filtered_stderr
 
     try:
-        with interrupts.recording((signal.SIGINT, signal.SIGTERM)), _c_output_to_stderr():
+        with (
+            interrupts.recording((signal.SIGINT, signal.SIGTERM)),
+            _c_output_to_stderr(),
+            filtered_stderr((INTERRUPTED,)),  # the command says it was interrupted
+        ):
             try:
                 return _run(argv)
             finally:
