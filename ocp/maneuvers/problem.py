@@ -380,7 +380,7 @@ class Maneuver:
         with notify.solving():
             try:
                 solution = refine_loop(solve_mesh, meshes, kinds, settings, guess, notify, deadline)
-            finally:  # compile what the solve ran without, for the next one (not beside its meshes)
+                notify.verifying(resimulate)
+                return notify.done(judge(solution, accuracy, resimulate, on_failure))
+            finally:  # compile what the solve ran without, for the next one (not beside its meshes or its check)
                 compiled_nodes.start_pending()
-            notify.verifying(resimulate)
-            return notify.done(judge(solution, accuracy, resimulate, on_failure))
