@@ -14,6 +14,7 @@ SCRIPT = r"""
 import ctypes, json
 import casadi as ca
 from ocp.core.linear_algebra import MUMPS_OPTIONS, _loaded, single_blas_thread
+single_blas_thread()  # before any solver loads the library: nothing yet, and a later call still acts
 x = ca.SX.sym("x", 2)
 solver = ca.nlpsol("s", "ipopt", {"x": x, "f": ca.sumsqr(x - 1)},
                    {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",

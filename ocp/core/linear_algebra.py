@@ -32,16 +32,18 @@ def single_blas_thread() -> None:
     global _done
     if _done:
         return
-    _done = True
     if any(os.environ.get(name) for name in _THREAD_VARIABLES):
+        _done = True
         return
     # the copy the solver uses: a wheel holds the library under several names, each its own file,
-    # and loading another name would load another copy
+    # and loading another name would load another copy (not loaded yet, e.g. for another linear
+    # solver: the next solver's build looks again)
     for path in _loaded("libcasadi-tp-openblas"):
         try:
             ctypes.CDLL(path).openblas_set_num_threads(ctypes.c_int(1))
         except (OSError, AttributeError):
             continue
+        _done = True
 
 
 def _loaded(stem: str) -> list[str]:
