@@ -41,16 +41,20 @@ def _run(env: dict) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+# the loaded copy is found among the process's mapped files (/proc/self/maps): Linux only
+linux_only = pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/self/maps")
+
+
+@linux_only
 def test_solver_runs_one_blas_thread():
     result = _run({})
-    if not result["paths"]:
-        pytest.skip("this CasADi does not load its own OpenBLAS")
+    assert result["paths"], "CasADi's wheel loads its own OpenBLAS with IPOPT's MUMPS"
     assert result["after"] == [1] * len(result["paths"])
     assert result["x"] == pytest.approx([1.0, 1.0], abs=1e-8)  # MUMPS with the workspace option solves
 
 
+@linux_only
 def test_a_thread_count_the_user_sets_is_kept():
     result = _run({"OPENBLAS_NUM_THREADS": "2"})
-    if not result["paths"]:
-        pytest.skip("this CasADi does not load its own OpenBLAS")
+    assert result["paths"], "CasADi's wheel loads its own OpenBLAS with IPOPT's MUMPS"
     assert result["after"] == result["before"] == [2] * len(result["paths"])
