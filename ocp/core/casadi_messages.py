@@ -11,7 +11,6 @@ on the command line's stderr).
 
 from __future__ import annotations
 
-import io
 import sys
 import threading
 from collections.abc import Iterator
@@ -21,22 +20,6 @@ OVERCONSTRAINED = "NLP is overconstrained"
 INTERRUPTED = "KeyboardInterruptException"
 _PREFIX = "CasADi - "
 _LOCK = threading.Lock()
-
-
-@contextmanager
-def without_warning(text: str) -> Iterator[None]:
-    """Inside, lines written to ``sys.stderr`` that contain ``text`` are dropped; the others are
-    written when the block ends (also on an error or an interrupt). One thread at a time."""
-    with _LOCK:
-        real, buffer = sys.stderr, io.StringIO()
-        sys.stderr = buffer
-        try:
-            yield
-        finally:
-            sys.stderr = real
-            kept = [line for line in buffer.getvalue().splitlines(keepends=True) if text not in line]
-            if kept:
-                real.write("".join(kept))
 
 
 class LineFilter:
@@ -72,7 +55,7 @@ class LineFilter:
 
 @contextmanager
 def filtered_stderr(texts: tuple[str, ...]) -> Iterator[None]:
-    """``sys.stderr`` as a :class:`LineFilter` of ``texts`` inside (for one command's run)."""
+    """``sys.stderr`` as a :class:`LineFilter` of ``texts`` inside (a command's run)."""
     real = sys.stderr
     sys.stderr = LineFilter(real, texts)
     try:
@@ -80,3 +63,11 @@ def filtered_stderr(texts: tuple[str, ...]) -> Iterator[None]:
     finally:
         sys.stderr.flush()
         sys.stderr = real
+
+
+@contextmanager
+def without_warning(text: str) -> Iterator[None]:
+    """:func:`filtered_stderr` of ``text`` around one call, one thread at a time (the others' writes
+    in between pass through it at once)."""
+    with _LOCK, filtered_stderr((text,)):
+        yield

@@ -2,9 +2,9 @@
 
 The KKT systems of a collocation NLP have many small dense fronts. OpenBLAS splits each kernel
 over its threads (one per core by default), and between kernels those threads wait by spinning:
-on the F-16 loop (3,270 variables) a third of the linear solver's time was spent in the kernel
-that way, and the spinning threads slowed the node evaluations that run beside them by a third.
-One BLAS thread makes the whole solve about a sixth faster. MUMPS' default workspace of ten times
+on the F-16 loop (3,270 variables, on CasADi's virtual machine) two thirds of the linear solver's
+time were spent in the kernel that way, and the node evaluations that run beside them took 5.5-5.9 s
+instead of 3.3-3.5 s. One BLAS thread makes that solve about a quarter faster. MUMPS' default workspace of ten times
 its estimate (``mumps_mem_percent`` 1000) is fresh memory at every factorization, whose first touch
 costs page faults; twice the estimate removes them (IPOPT enlarges it should a factorization need
 more).

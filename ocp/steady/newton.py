@@ -114,7 +114,7 @@ def newton_function(step: ca.Function, free: np.ndarray, name: str) -> ca.Functi
         not_finite = ca.Function(f"{name}_not_finite{k}", list(args), [args[0], args[1], k + 1, 1])
         args = inputs()
         go = ca.Function(f"{name}_go{k}", list(args),
-                         branch(f"{name}_finite{k}", _finite(args[2]), searched, not_finite, args))  # fmt: skip
+                         branch(f"{name}_finite{k}", all_finite(args[2]), searched, not_finite, args))  # fmt: skip
         args = inputs()
         stop = ca.Function(f"{name}_stop{k}", list(args), [args[0], args[1], k, 0])
         args = inputs()
@@ -140,7 +140,7 @@ def _halving_search(step, free, name, inputs) -> ca.Function:
             entries[i] = entries[i] + 0.5**k * dz[j]  # z[free] += scale * dz, scale = 0.5**k exactly
         trial = ca.vertcat(*entries)
         trial_norm, trial_dz = step(trial, pars)
-        better = ca.logic_and(_finite(trial_norm), trial_norm < norm)
+        better = ca.logic_and(all_finite(trial_norm), trial_norm < norm)
         a = [ca.MX.sym("trial", nz), ca.MX.sym("trial_norm"), ca.MX.sym("trial_dz", nf), *inputs()]
         accept = ca.Function(f"{name}_accept{k}", a, [1, a[0], a[1], a[2]])
         further = ca.Function(f"{name}_further{k}", a, search(*a[3:]))
@@ -150,8 +150,8 @@ def _halving_search(step, free, name, inputs) -> ca.Function:
     return search
 
 
-def _finite(v):
-    """1 where every entry of ``v`` is a finite number (not NaN, not infinite)."""
+def all_finite(v):
+    """(CasADi) 1 where every entry of ``v`` is a finite number (not NaN, not infinite)."""
     if v.numel() == 0:
         return ca.MX(1)
     return ca.logic_and(ca.mmin(v == v), ca.mmax(ca.fabs(v)) < ca.inf)

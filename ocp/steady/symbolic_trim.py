@@ -38,6 +38,7 @@ from ocp.physics.atmosphere import G0
 from ocp.steady.condition import inside_range, make_condition
 from ocp.steady.guess import SCAN_POINTS, pitch_control, scan_range
 from ocp.steady.newton import TARGET as NEWTON_TARGET
+from ocp.steady.newton import all_finite
 from ocp.steady.problem import AUX, RESIDUAL_TOLERANCE, Structure, bounds, problem_for
 
 CONDITION = ("speed", "altitude", "climb_angle", "turn_rate", "heading")
@@ -119,39 +120,47 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
         f"{name}_check", [solved, c, p], [z[:nx], z[nx : nx + nu], status, largest, norm], {"cse": True}
     )
 
-    # the steps, checked; where they have not reached the Python trim's Newton target, one more step,
-    # checked, and where that has not either, the root-finder from there: branches in the C code,
-    # each side taking what the check before it gave (computing nothing of what comes before it)
-    def branch_inputs():
-        checked = [ca.MX.sym(n, *check.size_out(k)) for k, n in enumerate(("x", "u", "status", "residual"))]
-        return checked, ca.MX.sym("norm"), ca.MX.sym("z", len(free_index)), ca.MX.sym("z_guess", len(free_index)), \
-            ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())  # fmt: skip
+    return _steps_and_checks(name, guess, first, step, check, newton)
 
-    def finite(v):
-        return ca.logic_and(v == v, v < ca.inf)
 
-    def branch_function(label, outputs_of):
-        checked, n, zb, zg, cb, pb = branch_inputs()
-        return ca.Function(label, [*checked, n, zb, zg, cb, pb], outputs_of(checked, n, zb, zg, cb, pb))
+def _steps_and_checks(name, guess, first, step, check, newton) -> ca.Function:
+    """``name(condition, p) -> (x, u, status, residual)``: the guess, the FIRST_STEPS steps and
+    their ``check``; where the check's scaled residual is above the Python trim's Newton target, one
+    more step and its check, and where that is still above it, the root-finder ``newton`` from there
+    (from the guess should a point not be finite) and its check. Branches in the C code, each side
+    taking what the check before it gave (computing nothing of what comes before it)."""
+    nc, npar, nz = check.size1_in(1), check.size1_in(2), check.size1_in(0)
 
-    keep = branch_function(f"{name}_converged", lambda checked, *_: checked)
+    def branch(label, outputs_of) -> ca.Function:
+        """``label(x, u, status, residual, norm, z, z_guess, condition, p)``: the checked point
+        ``z``, its scaled residual ``norm``, the guess; ``outputs_of`` gives (x, u, status, residual)."""
+        checked = [
+            ca.MX.sym(n, check.sparsity_out(k)) for k, n in enumerate(("x", "u", "status", "residual"))
+        ]
+        norm, z, z_guess = ca.MX.sym("norm"), ca.MX.sym("z", nz), ca.MX.sym("z_guess", nz)
+        c, p = ca.MX.sym("condition", nc), ca.MX.sym("p", npar)
+        start = ca.if_else(all_finite(norm), z, z_guess)
+        return ca.Function(
+            label, [*checked, norm, z, z_guess, c, p], outputs_of(checked, start, z_guess, c, p)
+        )
 
-    def from_root(checked, n, zb, zg, cb, pb):
-        return check(newton(ca.if_else(finite(n), zb, zg), ca.vertcat(cb, pb)), cb, pb)[:4]
+    keep = branch(f"{name}_converged", lambda checked, *_: checked)
+    root = branch(
+        f"{name}_root", lambda _, start, z_guess, c, p: check(newton(start, ca.vertcat(c, p)), c, p)[:4]
+    )
+    after_third = ca.Function.if_else(f"{name}_after_third", keep, root)
 
-    after_third = ca.Function.if_else(f"{name}_after_third", keep, branch_function(f"{name}_root", from_root))
+    def third_step(_, start, z_guess, c, p):
+        z3 = step(start, ca.vertcat(c, p))
+        *checked, norm = check(z3, c, p)
+        return after_third(norm <= NEWTON_TARGET, *checked, norm, z3, z_guess, c, p)
 
-    def from_third(checked, n, zb, zg, cb, pb):
-        z3 = step(ca.if_else(finite(n), zb, zg), ca.vertcat(cb, pb))
-        *checked3, n3 = check(z3, cb, pb)
-        return after_third(n3 <= NEWTON_TARGET, *checked3, n3, z3, zg, cb, pb)
-
-    branch = ca.Function.if_else(f"{name}_branch", keep, branch_function(f"{name}_third_step", from_third))
-    cm, pm = ca.MX.sym("condition", c.numel()), ca.MX.sym("p", p.numel())
-    z_guess = guess(cm, pm)
-    z_steps = first(z_guess, ca.vertcat(cm, pm))
-    *checked, n2 = check(z_steps, cm, pm)
-    return ca.Function(name, [cm, pm], branch(n2 <= NEWTON_TARGET, *checked, n2, z_steps, z_guess, cm, pm),
+    after_first = ca.Function.if_else(f"{name}_branch", keep, branch(f"{name}_third_step", third_step))
+    c, p = ca.MX.sym("condition", nc), ca.MX.sym("p", npar)
+    z_guess = guess(c, p)
+    z = first(z_guess, ca.vertcat(c, p))
+    *checked, norm = check(z, c, p)
+    return ca.Function(name, [c, p], after_first(norm <= NEWTON_TARGET, *checked, norm, z, z_guess, c, p),
                        ["condition", "p"], ["x", "u", "status", "residual"])  # fmt: skip
 
 
