@@ -1,6 +1,6 @@
 """The compiled trim: the physics guess (:func:`ocp.steady.symbolic_trim.guess_function`), the
 Newton loop of the trim NLP (:func:`ocp.steady.newton.newton_function`: every iteration and halving
-of the Python path's, on the exact Jacobian and a QR solve, in one call), the NLP's IPOPT
+of the Python path's, on the exact Jacobian and its elimination, in one call), the NLP's IPOPT
 derivatives (gradient, constraint Jacobian, Lagrangian Hessian) and the model's outputs, built as C
 once per model and kept in a cache on disk, so that ``ocp.trim`` and sweeps run them instead of
 CasADi's virtual machine, and IPOPT, where a covered condition needs it, the same iterations on

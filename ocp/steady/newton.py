@@ -81,7 +81,7 @@ def compiled_newton(newton, z0: np.ndarray, lbx: np.ndarray, ubx: np.ndarray, pa
 
 def newton_function(step: ca.Function, free: np.ndarray, name: str) -> ca.Function:
     """``name(z0, pars) -> (z, norm, iterations, failed)``: the loop of :func:`newton_solve` on
-    ``step(z, pars) -> (norm, dz)`` (the Newton step of the free unknowns ``free``, QR) as one
+    ``step(z, pars) -> (norm, dz)`` (the Newton step of the free unknowns ``free``) as one
     Function, for generated code: the same iterations, halvings and stops. ``failed`` is 1 where
     the loop stops early (a step not finite, or no halving reducing the residual); converged is
     ``not failed and norm <= TARGET`` with ``z`` inside the bounds (:func:`compiled_newton`).

@@ -5,8 +5,8 @@ altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the 
 physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha, of q_dot over the
 pitch control and of V_dot over the climb control, their first roots), then Newton iterations on
 the same scaled equations with the exact Jacobian: the first FIRST_STEPS written out as straight-line
-code (the Jacobian and its QR solve as expressions, no loop and no test: from the physics guess
-they usually converge), then the check of their point; only where its largest scaled residual is
+code (the Jacobian and its elimination as expressions, :mod:`ocp.steady.static_lu`; no loop and
+no test: from the physics guess they usually converge), then the check of their point; only where its largest scaled residual is
 above the Python trim's Newton target (:data:`ocp.steady.newton.TARGET`), one more step and its
 check, and only where that is still above it, CasADi's ``fast_newton`` from there (or, should the
 steps have left the finite numbers, from the guess) and its check. The check gives ``status`` 0
@@ -35,6 +35,7 @@ from ocp.core.cache import cached
 from ocp.core.errors import ModelError
 from ocp.core.model import Model
 from ocp.physics.atmosphere import G0
+from ocp.steady import static_lu
 from ocp.steady.condition import inside_range, make_condition
 from ocp.steady.guess import SCAN_POINTS, pitch_control, scan_range
 from ocp.steady.newton import TARGET as NEWTON_TARGET
@@ -91,14 +92,16 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     newton = ca.rootfinder(f"{name}_newton", "fast_newton", residuals,
                            {"max_iter": NEWTON_ITERATIONS, "abstol": NEWTON_TOLERANCE, "abstolStep": 1e-15,
                             "error_on_fail": False})  # fmt: skip  # the check says so (status 1), as in C
+    guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
     # one step function, called FIRST_STEPS times (its code generated once)
-    step = ca.Function(f"{name}_step", [zf, q], [zf - ca.solve(ca.jacobian(g, zf), g)], {"cse": True})
+    jacobian = ca.jacobian(g, zf)
+    sample = _reference_value(jacobian, [zf, q], model, guess)
+    step = ca.Function(f"{name}_step", [zf, q], [zf - static_lu.solve(jacobian, g, sample)], {"cse": True})
     zm, qm_ = ca.MX.sym("z", zf.numel()), ca.MX.sym("q", q.numel())
     zk = zm
     for _ in range(FIRST_STEPS):
         zk = step(zk, qm_)
     first = ca.Function(f"{name}_first_steps", [zm, qm_], [zk])
-    guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
 
     # the check of a point: its state, controls, status and largest SI residual, and the largest
     # scaled residual (the Newton target's measure) from the same evaluation
@@ -188,15 +191,21 @@ def square_problem(model: Model, straight: bool = False):
 
 def step_function(model: Model, name: str, straight: bool = False) -> ca.Function:
     """``name(z_scaled, pars) -> (norm, dz)``: the largest scaled residual of the trim NLP at
-    ``z_scaled`` and the Newton step of its free unknowns, ``J_free dz = -g`` (QR); ModelError when
-    the kind's trim is not a square system."""
+    ``z_scaled`` and the Newton step of its free unknowns, ``J_free dz = -g``
+    (:mod:`ocp.steady.static_lu`); ModelError when the kind's trim is not a square system."""
     problem, _, lbx, ubx = square_problem(model, straight)
     free = lbx != ubx
     zs = ca.SX.sym("z", int(free.size))
     pars = ca.SX.sym("pars", len(model.parameters) + 1)
     g, J = problem.newton_function(zs, pars)
-    # the QR factorisation written out (SX): a fifth faster in C than a call of the sparse solver
-    dz = ca.solve(J[:, [int(i) for i in np.flatnonzero(free)]], -g)
+    J_free = J[:, [int(i) for i in np.flatnonzero(free)]]
+    # at the reference condition's guess, scaled and clipped as the trim starts from it
+    reference = guess_function(model, "reference_guess", straight)
+    z_of = ca.Function("scaled_guess", [reference.sx_in(0), reference.sx_in(1)],
+                       [ca.fmin(ca.fmax(reference(*reference.sx_in()), lbx), ubx) / problem.scale])  # fmt: skip
+    sample = _reference_value(J_free, [zs, pars], model, z_of, extra=1.0)
+    # the elimination written out (SX): faster in C than a call of the sparse solver or a QR
+    dz = static_lu.solve(J_free, -g, sample)
     return ca.Function(
         name, [zs, pars], [ca.mmax(ca.fabs(g)), dz], ["z", "pars"], ["norm", "dz"], {"cse": True}
     )
@@ -232,6 +241,19 @@ def nlp_derivative_functions(model: Model, name: str, straight: bool = False) ->
         ca.Function(f"{name}_nlp_hess_l", [x, p, lam_f, lam_g], [ca.triu(ca.hessian(lagrangian, x)[0])],
                     {"cse": True}),
     ]  # fmt: skip
+
+
+def _reference_value(expression, inputs, model: Model, start: ca.Function, extra: float | None = None):
+    """The value of ``expression`` (of ``inputs`` = (z, q)) at the model's reference speed in level
+    flight, default parameters, ``z`` from ``start(condition, p)``; ``q`` is the condition and
+    the parameters (with ``extra`` instead of the condition, when given, after the parameters);
+    None where it cannot be evaluated (not finite)."""
+    p = np.asarray(model.parameter_array(), dtype=float).reshape(-1)
+    condition = np.array([model.reference_speed or 100.0, 0.0, 0.0, 0.0, 0.0])
+    z = np.asarray(start(condition, p), dtype=float).reshape(-1)
+    q = np.concatenate([p, [extra]]) if extra is not None else np.concatenate([condition, p])
+    value = np.asarray(ca.Function("sample", inputs, [expression])(z, q), dtype=float)
+    return value if np.all(np.isfinite(value)) else None
 
 
 def _valid_condition(c, straight: bool):
