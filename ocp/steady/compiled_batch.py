@@ -22,10 +22,11 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_matrix, covered_kind
+from ocp.steady.judged import judged_point, trim_units
 from ocp.steady.newton import TARGET
 from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
-from ocp.steady.solver import Prepared, _trim_point, compiled_setups, trim_units
+from ocp.steady.solver import Prepared, compiled_setups
 
 
 def _mapped(owner, key: str, function, n: int) -> BufferedFunction:
@@ -58,7 +59,7 @@ def assemble(model: Model, cond, kind, fast, setup, z, iterations, elapsed, resi
     prepared = Prepared(cond, problem, z, p, pars, lbx, ubx, False)
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}
     try:
-        point = _trim_point(
+        point = judged_point(
             model, prepared, z, stats, elapsed, "newton", (kind, fast), residuals, outputs, outside
         )
     except TrimError:
@@ -102,7 +103,7 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
 
 def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y, outside, converged) -> list:
     """The TrimPoint of each converged point of a block whose answer passes the checks of a single
-    trim (:func:`ocp.steady.solver._trim_point`: every number finite, every steady residual within
+    trim (:func:`ocp.steady.judged.judged_point`: every number finite, every steady residual within
     RESIDUAL_TOLERANCE, clear of the Euler singularity), None for the others; the block's numbers
     judged at once, the points then made from lists."""
     problem, LB, UB, P, PARS = setups

@@ -7,7 +7,6 @@ condition in :mod:`ocp.steady.condition`, the result in :mod:`ocp.steady.result`
 from __future__ import annotations
 
 import contextlib
-import math
 import time
 from dataclasses import dataclass
 
@@ -17,15 +16,14 @@ from ocp.core import interrupts
 from ocp.core.cache import cached
 from ocp.core.casadi_messages import OVERCONSTRAINED, without_warning
 from ocp.core.errors import TrimError
-from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.steady.compiled_trim import compiled_trim, condition_matrix, condition_vector, covered_kind
 from ocp.steady.condition import TrimCondition, make_condition, parameters_section
-from ocp.steady.failure import failure_message
 from ocp.steady.guess import initial_guess
+from ocp.steady.judged import buffered, judged_point
 from ocp.steady.newton import compiled_newton, newton_solve
-from ocp.steady.problem import RESIDUAL_TOLERANCE, Structure, bounds, problem_for
+from ocp.steady.problem import Structure, bounds, problem_for
 from ocp.steady.result import TrimPoint
 from ocp.steady.symbolic_trim import square_problem
 
@@ -141,7 +139,7 @@ class Prepared:
 
     def invalid_point(self, model: Model) -> TrimPoint:
         stats = {"return_status": "Invalid_Starting_Point", "iter_count": 0}
-        return _trim_point(model, self, self.z0, stats, 0.0, "none")
+        return judged_point(model, self, self.z0, stats, 0.0, "none")
 
     def not_square_message(self, model: Model) -> str:
         return (
@@ -209,7 +207,7 @@ def prepare(
         x0, u0, aux0 = initial_guess(model, cond, fixed, p, climb_control)
     z0 = np.clip(np.concatenate([x0, u0, aux0]), lbx, ubx)
     with np.errstate(all="ignore"):
-        g0 = _buffered(problem, "residuals", problem.residual_function)(z0 / problem.scale, pars)[0]
+        g0 = buffered(problem, "residuals", problem.residual_function)(z0 / problem.scale, pars)[0]
         g0 = g0 / problem.constraint_scales
     invalid = not (np.all(np.isfinite(z0)) and np.all(np.abs(g0) <= START_RESIDUAL_LIMIT))
     return Prepared(cond, problem, z0, p, pars, lbx, ubx, bool(invalid))
@@ -225,7 +223,7 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
                 "return_status": "Newton_Converged" if converged else "Newton_Failed",
                 "iter_count": iterations,
             }
-            return _trim_point(model, prepared, zs * prepared.problem.scale, stats, elapsed, "newton")
+            return judged_point(model, prepared, zs * prepared.problem.scale, stats, elapsed, "newton")
     problem = prepared.problem
     solver = _ipopt_solver(model, prepared)
     quiet = without_warning(OVERCONSTRAINED) if prepared.overdetermined else contextlib.nullcontext()
@@ -238,10 +236,7 @@ def finish(model: Model, prepared: Prepared, newton, method: str = "auto") -> Tr
     interrupts.raise_if_interrupted()  # a Ctrl-C that CasADi turned into a failed status
     stats = solver.stats()
     z = np.asarray(sol["x"]).reshape(-1) * problem.scale
-    return _trim_point(model, prepared, z, stats, elapsed, "ipopt")
-
-
-SOLVED = ("Solve_Succeeded", "Newton_Converged")
+    return judged_point(model, prepared, z, stats, elapsed, "ipopt")
 
 
 def _ipopt_solver(model: Model, prepared: Prepared):
@@ -327,86 +322,8 @@ def compiled_attempt(model: Model, cond: TrimCondition) -> tuple[TrimPoint | Non
     z = zs * problem.scale
     stats = {"return_status": "Newton_Converged", "iter_count": iterations}
     try:
-        point = _trim_point(model, prepared, z, stats, elapsed, "newton", (kind, fast))
+        point = judged_point(model, prepared, z, stats, elapsed, "newton", (kind, fast))
     except TrimError:
         return None, z0
     point.compiled = True
     return point, z0
-
-
-def _trim_point(
-    model,
-    prepared: Prepared,
-    z,
-    stats,
-    elapsed,
-    method,
-    compiled=None,
-    residual_values=None,
-    y_values=None,
-    outside=None,
-) -> TrimPoint:
-    """The TrimPoint of the answer ``z`` (SI), judged: its steady residuals evaluated with CasADi,
-    its outputs too (or with ``compiled`` = (kind, CompiledTrim), the same expressions compiled
-    and checked against CasADi when built). ``outside``: the point's envelope violations when the
-    caller found them for a block of points."""  # fmt: skip
-    cond, problem, p, pars = prepared.cond, prepared.problem, prepared.p, prepared.pars
-    lbx, ubx = prepared.lbx, prepared.ubx
-    nx, nu = problem.nx, problem.nu
-    x, u, aux = z[:nx], z[nx : nx + nu], z[nx + nu :]
-    if residual_values is None:  # else evaluated by the caller with the same function, batched
-        with np.errstate(all="ignore"):
-            residual_values = _buffered(problem, "residuals", problem.residual_function)(
-                z / problem.scale, pars
-            )
-            residual_values = residual_values[0].copy()
-    residual_list = residual_values.tolist()
-    residuals = dict(zip(problem.constraint_names, residual_list, strict=True))
-    if residual_list:  # NaN when any residual is not finite
-        finite_residuals = all(map(math.isfinite, residual_list))
-        max_residual = max(map(abs, residual_list)) if finite_residuals else math.nan
-    else:
-        max_residual = 0.0
-    status = stats.get("return_status", "unknown")
-    if y_values is None and compiled is not None:
-        y_values = compiled[1].outputs(x, u, p)
-    elif y_values is None:
-        y_values = _buffered(model, "trim_outputs", model.output_function)(x, u, p)[0].copy()
-    y = model.outputs.to_dict(y_values)
-    y["turn_rate"] = float(aux[0])
-    units = trim_units(model)
-    finite = all(map(math.isfinite, z.tolist()))
-    success = status in SOLVED and finite and max_residual <= RESIDUAL_TOLERANCE
-    singular = model.singularity(x.reshape(-1, 1)) if finite else None
-    point = TrimPoint(
-        model=model.name, condition=cond, success=success, status=status,
-        iterations=int(stats.get("iter_count", -1)), solve_time_s=elapsed,
-        state=model.states.to_dict(x), controls=model.controls.to_dict(u),
-        parameters=model.parameters.to_dict(p), outputs=y, residuals=residuals, max_residual=max_residual,
-        outside_envelope=(outside if outside is not None else model.envelope_violations(x, u, p, y_values))
-        if finite else [], units=units,
-        method=method, _model=model,
-    )  # fmt: skip
-    if singular is not None:
-        point.success = False
-        theta = math.degrees(point.state["theta"])
-        point.message = (
-            f"cannot trim {model.label} at {cond.describe()}: its pitch attitude theta = {theta:.4g} deg is "
-            "within 1 deg of +/-90 deg, the singularity of the Euler angles trims are solved in; no trim is "
-            "reported there (a maneuver through it can use the quaternion layout)"
-        )
-        raise TrimError(point.message, point)
-    if not success:
-        point.message = failure_message(model, point, z, lbx, ubx, status, max_residual)
-        raise TrimError(point.message, point)
-    return point
-
-
-def trim_units(model: Model) -> dict[str, str]:
-    """The SI unit of every named value of a trim: the model's, and its turn rate's (rad/s; a
-    TrimPoint's outputs carry the turn rate)."""
-    return {**model.units, "turn_rate": "rad/s"}
-
-
-def _buffered(owner, key: str, function):
-    return cached(owner, ("buffered", key), lambda: BufferedFunction(function), per_thread=True)

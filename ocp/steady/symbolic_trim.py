@@ -1,17 +1,17 @@
 """The trim solver as one CasADi Function: ``trim(condition, p) -> (x, u, status, residual)``.
 
-It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, speed,
-altitude=, climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic
-physics guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha, of q_dot over the
-pitch control and of V_dot over the climb control, their first roots), then Newton iterations on
-the same scaled equations with the exact Jacobian: the first FIRST_STEPS written out as straight-line
-code (the Jacobian and its elimination as expressions, :mod:`ocp.steady.static_lu`; no loop and
-no test: from the physics guess they usually converge), then the check of their point; only where its largest scaled residual is
-above the Python trim's Newton target (:data:`ocp.steady.newton.TARGET`), one more step and its
-check, and only where that is still above it, CasADi's ``fast_newton`` from there (or, should the
-steps have left the finite numbers, from the guess) and its check. The check gives ``status`` 0
-when every steady residual is below the trim tolerance (``residual``, the largest, SI), every
-unknown inside its limits and the condition inside the ranges ``ocp.trim`` accepts (a positive
+It is the Python trim of a level, climbing or turning flight (``ocp.trim(model, speed, altitude=,
+climb_angle=, turn_rate=, heading=)``) written out symbolically: the same deterministic physics
+guess (:mod:`ocp.steady.guess`: the scans of the load factor over alpha, of q_dot over the pitch
+control and of V_dot over the climb control, their first roots), then Newton iterations on the same
+scaled equations with the exact Jacobian: the first FIRST_STEPS written out as straight-line code
+(the Jacobian and its elimination as expressions, :mod:`ocp.steady.static_lu`; no loop and no test:
+from the physics guess they usually converge), then the check of their point; only where its largest
+scaled residual is above the Python trim's Newton target (:data:`ocp.steady.newton.TARGET`), one
+more step and its check, and only where that is still above it, CasADi's ``fast_newton`` from there
+(or, should the steps have left the finite numbers, from the guess) and its check. The check gives
+``status`` 0 when every steady residual is below the trim tolerance (``residual``, the largest, SI),
+every unknown inside its limits and the condition inside the ranges ``ocp.trim`` accepts (a positive
 speed, an altitude of the atmosphere model, ...), else 1 (no trim there: a wrong answer is never
 reported as one); the same evaluation gives the scaled residual each test reads.
 
@@ -201,8 +201,8 @@ def step_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     J_free = J[:, [int(i) for i in np.flatnonzero(free)]]
     # at the reference condition's guess, scaled and clipped as the trim starts from it
     reference = guess_function(model, "reference_guess", straight)
-    z_of = ca.Function("scaled_guess", [reference.sx_in(0), reference.sx_in(1)],
-                       [ca.fmin(ca.fmax(reference(*reference.sx_in()), lbx), ubx) / problem.scale])  # fmt: skip
+    c, p = reference.sx_in()
+    z_of = ca.Function("scaled_guess", [c, p], [ca.fmin(ca.fmax(reference(c, p), lbx), ubx) / problem.scale])
     sample = _reference_value(J_free, [zs, pars], model, z_of, extra=1.0)
     # the elimination written out (SX): faster in C than a call of the sparse solver or a QR
     dz = static_lu.solve(J_free, -g, sample)
