@@ -47,6 +47,7 @@ POINTS = {
 }
 AIMS_NS = {("f16", "dynamics"): 300.0, ("f16", "rk4_step"): 1500.0}
 TRIM_AIM = 0.01  # generated trim / Python trim
+PYTHON_CALLS = 50  # Python trims per round (at speeds 1e-4 apart), after as many untimed
 ROLES = ("dynamics", "jacobian", "outputs", "rk4_step", "trim")
 
 
@@ -84,7 +85,7 @@ def python_trim(name: str):
     ocp.trim(model, speed, altitude=altitude)  # the compiled trim built or loaded
 
     def run():
-        for k in range(20):
+        for k in range(PYTHON_CALLS):
             ocp.trim(model, speed * (1 + 1e-4 * k), altitude=altitude)
 
     return run
@@ -140,9 +141,10 @@ def main() -> None:
                 for variant, program in programs.items():
                     for role, seconds in run_program(program).items():
                         samples.setdefault(f"{variant} {role}", []).append(seconds)
+                trim_run()  # untimed: after the C programs, Python's own code and data back in cache
                 start = time.perf_counter()
                 trim_run()
-                samples.setdefault("python trim", []).append((time.perf_counter() - start) / 20)
+                samples.setdefault("python trim", []).append((time.perf_counter() - start) / PYTHON_CALLS)
             med = {k: float(np.median(v)) for k, v in samples.items()}
             vm = casadi_per_point(name)
             table = []
