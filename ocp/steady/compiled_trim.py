@@ -10,9 +10,9 @@ What it covers: level, climbing and turning flight at a given climb angle (``spe
 ``altitude``, ``climb_angle``, ``turn_rate`` or none, ``heading``, any ``parameters``), with the
 model's trim controls free inside their limits. Everything else (sideslip, bank or load factor,
 rolls and pull-ups, fixed controls, ``enforce_limits=False``, a warm start) takes the Python path.
-Its answer is not trusted by itself: :mod:`ocp.steady.solver` evaluates the steady residuals of
-every compiled answer with CasADi and checks its limits, and hands a condition the compiled solver
-refuses to the Python path, which gives the diagnosis.
+Its answer is not trusted by itself: :mod:`ocp.steady.judged` evaluates the steady residuals of
+every compiled answer with CasADi and checks its limits, and :mod:`ocp.steady.solver` hands a
+condition the compiled solver refuses to the Python path, which gives the diagnosis.
 
 When it is built: the library of a model is compiled (with ``$CC``, default ``cc``; seconds) when a
 process has trimmed that model REPEATS_BEFORE_BUILD times, or at the start of a sweep of

@@ -1,7 +1,8 @@
 """Trim: solve a steady flight condition, warm or cold, and judge the answer.
 
 The NLP is in :mod:`ocp.steady.problem`, the cold-start guess in :mod:`ocp.steady.guess`, the
-condition in :mod:`ocp.steady.condition`, the result in :mod:`ocp.steady.result`.
+condition in :mod:`ocp.steady.condition`, the judgement of an answer in :mod:`ocp.steady.judged`,
+the result in :mod:`ocp.steady.result`.
 """
 
 from __future__ import annotations

@@ -4,15 +4,18 @@ generated trim code.
 
 The trim's Jacobians have a fixed sparsity and, over the flight envelope, the same dominant
 couplings (thrust on the speed equation, the elevator on pitch, the kinematic rows on the rates),
-so the order complete pivoting picks at the reference condition serves everywhere; written out,
-the elimination skips every structural zero and costs about a fifth of the dense QR factorisation
-``ca.solve`` writes (F-16 trim, 12 unknowns: 554 against 3,224 instructions). Its backward error
-stayed below 2e-15 on 3,600 solves over a grid of speeds (0.4-2.5 times the reference), altitudes,
-climb angles and turn rates of both shipped models. A solve is not trusted by itself anyway: every
-Newton answer is checked by its residuals, and a step that goes wrong only costs iterations.
+so the order complete pivoting picks at a reference condition serves everywhere; written out, the
+elimination skips every structural zero and costs about a fifth of the QR factorisation
+``ca.solve`` writes on the same sparsity (F-16 trim, 12 unknowns: 554 against 3,224
+instructions). Its backward error stayed below 2e-15 on 3,600 solves over a grid of speeds
+(0.4-2.5 times the reference), altitudes, climb angles and turn rates of the F-16 and the Beaver.
+A solve is not trusted by itself anyway: every Newton answer is checked by its residuals, and a
+step that goes wrong only costs iterations.
 """
 
 from __future__ import annotations
+
+from collections.abc import Iterable
 
 import casadi as ca
 import numpy as np
@@ -66,13 +69,15 @@ def lu_solve(matrix: ca.SX, rhs: ca.SX, order: PivotOrder) -> ca.SX:
             if not a[r][col].is_zero():
                 total = total - a[r][col] * x[col]
         x[c] = total / a[r][c]
-    return ca.vertcat(*x)
+    return ca.densify(ca.vertcat(*x))  # dense, as ca.solve's
 
 
-def solve(matrix: ca.SX, rhs: ca.SX, sample: np.ndarray | None) -> ca.SX:
-    """``matrix \\ rhs`` by :func:`lu_solve` in the order of ``sample`` (the matrix's value at a
-    representative point), or by CasADi's QR where there is no usable sample."""
-    order = pivot_order(sample) if sample is not None else None
-    if order is None:
-        return ca.solve(matrix, rhs)
-    return lu_solve(matrix, rhs, order)
+def solve(matrix: ca.SX, rhs: ca.SX, samples: Iterable[np.ndarray]) -> ca.SX:
+    """``matrix \\ rhs`` by :func:`lu_solve` in the order of the first of ``samples`` (the matrix's
+    values at representative points, taken one by one) that gives one, or by CasADi's QR where
+    none does."""
+    for sample in samples:
+        order = pivot_order(sample)
+        if order is not None:
+            return lu_solve(matrix, rhs, order)
+    return ca.solve(matrix, rhs)

@@ -95,8 +95,8 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     guess = ca.Function(f"{name}_guess", [c, p], [zf0], {"cse": True})
     # one step function, called FIRST_STEPS times (its code generated once)
     jacobian = ca.jacobian(g, zf)
-    sample = _reference_value(jacobian, [zf, q], model, guess)
-    step = ca.Function(f"{name}_step", [zf, q], [zf - static_lu.solve(jacobian, g, sample)], {"cse": True})
+    samples = _reference_samples(jacobian, [zf, q], model, guess)
+    step = ca.Function(f"{name}_step", [zf, q], [zf - static_lu.solve(jacobian, g, samples)], {"cse": True})
     zm, qm_ = ca.MX.sym("z", zf.numel()), ca.MX.sym("q", q.numel())
     zk = zm
     for _ in range(FIRST_STEPS):
@@ -199,13 +199,17 @@ def step_function(model: Model, name: str, straight: bool = False) -> ca.Functio
     pars = ca.SX.sym("pars", len(model.parameters) + 1)
     g, J = problem.newton_function(zs, pars)
     J_free = J[:, [int(i) for i in np.flatnonzero(free)]]
-    # at the reference condition's guess, scaled and clipped as the trim starts from it
+    # at the guess of a sample condition (its own V, h, ...), the free unknowns clipped to their
+    # limits and all scaled, as the trim starts from it
     reference = guess_function(model, "reference_guess", straight)
     c, p = reference.sx_in()
-    z_of = ca.Function("scaled_guess", [c, p], [ca.fmin(ca.fmax(reference(c, p), lbx), ubx) / problem.scale])
-    sample = _reference_value(J_free, [zs, pars], model, z_of, extra=1.0)
+    lower, upper = np.where(free, lbx, -np.inf), np.where(free, ubx, np.inf)
+    z_of = ca.Function(
+        "scaled_guess", [c, p], [ca.fmin(ca.fmax(reference(c, p), lower), upper) / problem.scale]
+    )
+    samples = _reference_samples(J_free, [zs, pars], model, z_of, extra=1.0)
     # the elimination written out (SX): faster in C than a call of the sparse solver or a QR
-    dz = static_lu.solve(J_free, -g, sample)
+    dz = static_lu.solve(J_free, -g, samples)
     return ca.Function(
         name, [zs, pars], [ca.mmax(ca.fabs(g)), dz], ["z", "pars"], ["norm", "dz"], {"cse": True}
     )
@@ -243,17 +247,23 @@ def nlp_derivative_functions(model: Model, name: str, straight: bool = False) ->
     ]  # fmt: skip
 
 
-def _reference_value(expression, inputs, model: Model, start: ca.Function, extra: float | None = None):
-    """The value of ``expression`` (of ``inputs`` = (z, q)) at the model's reference speed in level
-    flight, default parameters, ``z`` from ``start(condition, p)``; ``q`` is the condition and
-    the parameters (with ``extra`` instead of the condition, when given, after the parameters);
-    None where it cannot be evaluated (not finite)."""
+#: speeds (times the model's reference speed, or 100 m/s without one) of the level sea-level
+#: conditions whose Jacobian gives the pivot order of the Newton steps: the first usable one
+SAMPLE_SPEEDS = (1.0, 0.7, 0.5, 1.4, 0.35)
+
+
+def _reference_samples(expression, inputs, model: Model, start: ca.Function, extra: float | None = None):
+    """The values of ``expression`` (of ``inputs`` = (z, q)) in level flight at sea level at
+    SAMPLE_SPEEDS, default parameters, ``z`` from ``start(condition, p)``, yielded one by one;
+    ``q`` is the condition and the parameters (with ``extra`` instead of the condition, when
+    given, after the parameters)."""
     p = np.asarray(model.parameter_array(), dtype=float).reshape(-1)
-    condition = np.array([model.reference_speed or 100.0, 0.0, 0.0, 0.0, 0.0])
-    z = np.asarray(start(condition, p), dtype=float).reshape(-1)
-    q = np.concatenate([p, [extra]]) if extra is not None else np.concatenate([condition, p])
-    value = np.asarray(ca.Function("sample", inputs, [expression])(z, q), dtype=float)
-    return value if np.all(np.isfinite(value)) else None
+    sample = ca.Function("sample", inputs, [expression])
+    for factor in SAMPLE_SPEEDS:
+        condition = np.array([factor * (model.reference_speed or 100.0), 0.0, 0.0, 0.0, 0.0])
+        z = np.asarray(start(condition, p), dtype=float).reshape(-1)
+        q = np.concatenate([p, [extra]]) if extra is not None else np.concatenate([condition, p])
+        yield np.asarray(sample(z, q), dtype=float)
 
 
 def _valid_condition(c, straight: bool):
