@@ -446,6 +446,17 @@ def test_missing_compiler_names_cc_and_what_to_install(beaver, tmp_path, monkeyp
     assert status == 2 and len(err.strip().splitlines()) == 1 and "install gcc" in err
 
 
+def test_a_compiler_whose_output_is_no_library_is_named(beaver, tmp_path, monkeypatch, capsys):
+    from test_trim_compiled import fake_compiler
+
+    monkeypatch.setenv("CC", str(fake_compiler(tmp_path)))
+    for flag, out in (("--compile", tmp_path / "out"), ("--fmu", tmp_path / "beaver.fmu")):
+        status, _, err = run_cli(capsys, "codegen", "beaver", "--out", str(out), flag)
+        assert status == 2 and len(err.strip().splitlines()) == 1, err
+        assert "cannot be loaded as a shared library" in err and "Traceback" not in err
+        assert not out.exists()
+
+
 def test_non_empty_folder_needs_force(beaver, tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()

@@ -97,6 +97,21 @@ def test_a_failing_compiler_leaves_no_library(cache, monkeypatch):
     assert not _libraries(cache) and not list(cache.glob("nodes-*"))
 
 
+def test_a_compiler_whose_output_is_no_library_leaves_none(cache, monkeypatch, tmp_path):
+    from test_trim_compiled import fake_compiler
+
+    monkeypatch.setenv("OCP_COMPILED_NODES", "1")
+    monkeypatch.setenv("CC", str(fake_compiler(tmp_path)))
+    assert not any(f.is_a("External") for f in node_evaluators(Rocket(), [0, 1, 2]))
+    assert not _libraries(cache)
+    # one that is in the cache already (left by an earlier build) is removed, to be built again
+    monkeypatch.setenv("OCP_COMPILED_NODES", "auto")
+    build = compiled_nodes.plan(node_function(Rocket()))
+    build.library.write_text("not a library")
+    assert compiled_nodes.evaluator(build.function, build) is build.function
+    assert not build.library.exists()
+
+
 def test_quasi_newton_builds_no_hessian_and_bad_mode_is_an_error(cache, monkeypatch):
     import os
 

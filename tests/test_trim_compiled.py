@@ -100,6 +100,19 @@ def test_switched_off_or_broken_it_is_not_used(monkeypatch, tmp_path):
     point = ocp.trim(ocp.load_model("beaver"), 45.0)
     assert point.success and not point.compiled
     assert not path.exists()
+    # and a compiler that reports success but writes no shared library
+    monkeypatch.setenv("CC", str(fake_compiler(tmp_path)))
+    point = ocp.trim(ocp.load_model("beaver"), 45.0)
+    assert point.success and not point.compiled
+    assert not path.exists()
+
+
+def fake_compiler(folder):
+    """A "compiler" that exits 0 and writes text where its ``-o`` points."""
+    script = folder / "fake-cc"
+    script.write_text('#!/bin/sh\nfor a; do [ "$prev" = -o ] && echo text > "$a"; prev="$a"; done\nexit 0\n')
+    script.chmod(0o755)
+    return script
 
 
 def test_a_sweep_uses_it_and_matches_the_python_sweep(compiled_on):

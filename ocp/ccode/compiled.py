@@ -112,6 +112,25 @@ def run_compiler(command: list[str], cwd: Path, output: Path, what: str) -> None
         )
 
 
+def load_library(library: Path, what: str) -> ca.Importer:
+    """The compiled ``library`` opened for its functions; CodegenError naming ``what`` when it cannot
+    be loaded (a compiler that reported success without writing a shared library)."""
+    try:
+        return ca.Importer(str(library), "dll")
+    except RuntimeError:
+        import ctypes
+
+        try:  # the loader's own reason (CasADi's message lists every folder it searched)
+            ctypes.CDLL(str(library))
+            reason = "CasADi cannot import it"
+        except OSError as exc:
+            reason = str(exc).removeprefix(f"{library}: ")
+        raise CodegenError(
+            f"the C compiler reported success on {what} but its output cannot be loaded as a shared "
+            f"library ({reason}); check the compiler ($CC)"
+        ) from None
+
+
 def check_library(
     model: Model, functions, library: Path, p_values: np.ndarray, center=None, roles: tuple[str, ...] = ROLES
 ) -> dict:
@@ -126,7 +145,7 @@ def check_library(
     U = _perturb(model.controls, u0, n, rng)
     P = _perturb(model.parameters, p_values, n, rng, fraction=0.01)
     DT = rng.uniform(1e-3, 0.05, size=(1, n))
-    importer = ca.Importer(str(library), "dll")
+    importer = load_library(library, f"the functions of {model.name}")
     errors = {}
     for role in roles:
         f = functions[role]

@@ -52,10 +52,11 @@ def check_compiled_trim(
     ``speed``: where Python trims, the C status is 0 and x, u agree to 1e-8 (scaled by nominal
     values); where Python fails, the C status is 1. Raises CodegenError otherwise, and when
     Python trims none of the conditions (nothing would have been compared)."""
+    from ocp.ccode.compiled import load_library
     from ocp.core.errors import CodegenError, TrimError
     from ocp.steady.solver import trim
 
-    compiled = ca.external(f"{c_name}_trim", str(library))
+    compiled = ca.external(f"{c_name}_trim", load_library(library, f"the trim solver of {model.name}"))
     parameters = model.parameters.to_dict(p_values)
     worst, trimmed, refused = 0.0, 0, 0
     scale = np.concatenate([model.states.nominal, model.controls.nominal])

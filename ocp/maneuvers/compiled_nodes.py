@@ -133,7 +133,9 @@ def evaluator(fn: ca.Function, build: Build | None) -> ca.Function:
             return fn
     try:
         return ca.external(fn.name(), str(build.library))
-    except RuntimeError:
+    except RuntimeError:  # not a loadable library (a broken compiler's output): built again next time
+        with contextlib.suppress(OSError):
+            build.library.unlink()
         return fn
 
 
@@ -174,6 +176,7 @@ def start_pending() -> None:
         "        generator.generate(work + os.sep)\n"
         f"        done = subprocess.run(command, cwd=work, capture_output=True, timeout={COMPILE_TIMEOUT_S})\n"
         "        if done.returncode == 0 and os.path.exists(built):\n"
+        "            casadi.external(function.name(), built)  # loadable, or RuntimeError\n"
         "            os.replace(built, library)\n"
         "    except (subprocess.TimeoutExpired, OSError, RuntimeError):\n"
         "        pass\n"
@@ -213,7 +216,7 @@ def _command(compiler, source: Path, output: Path) -> list[str]:
 
 def _build_now(build: Build) -> None:
     """Compile into a temporary file beside the library, then rename it onto the library."""
-    from ocp.ccode.compiled import run_compiler
+    from ocp.ccode.compiled import load_library, run_compiler
 
     with tempfile.TemporaryDirectory(dir=build.library.parent) as work:
         source = Path(work) / "nodes.c"
@@ -221,4 +224,5 @@ def _build_now(build: Build) -> None:
         built = Path(work) / build.library.name
         command = _command(build.compiler, source, built)
         run_compiler(command, Path(work), built, "the maneuver's node functions")
+        load_library(built, "the maneuver's node functions")  # CodegenError when not loadable
         os.replace(built, build.library)

@@ -253,8 +253,11 @@ def _check(library: Path, pairs, model: Model) -> None:
     p = model.parameter_array()
     speed = model.reference_speed or 100.0
     guesses = {}
+    from ocp.ccode.compiled import load_library
+
+    importer = load_library(library, f"the trim solver of {model.name}")
     for compiled_like, reference in pairs:
-        compiled = ca.external(compiled_like.name(), str(library))
+        compiled = ca.external(compiled_like.name(), importer)
         for _ in range(12):
             noise = rng.uniform(-1.0, 1.0, 8)
             condition = np.array([speed * (1 + 0.2 * noise[0]), 1000.0 * (1 + noise[1]), 0.03 * noise[2],
