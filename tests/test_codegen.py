@@ -435,6 +435,19 @@ def test_explicit_state_and_controls_override_the_trim(beaver, tmp_path, monkeyp
 # bad input
 
 
+@pytest.mark.parametrize(
+    "flags, named",
+    [(["--state", "V=-5"], "initial state V = -5 m/s"), (["--control", "elevator=60deg"], "control elevator")],
+)
+def test_an_example_outside_the_limits_is_refused_as_simulate_refuses_it(capsys, tmp_path, flags, named):
+    out = tmp_path / "ex"
+    status, _, err = run_cli(capsys, "codegen", "beaver", "--example", *flags, "--out", str(out))
+    assert status == 2 and named in err and "outside its limits" in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+    status, _, err = run_cli(capsys, "simulate", "beaver", "--duration", "1", *flags)
+    assert status == 2 and named in err and "outside its limits" in err
+
+
 def test_missing_compiler_names_cc_and_what_to_install(beaver, tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("CC", "/nonexistent/ocp-test-cc")
     with pytest.raises(CodegenError) as info:

@@ -19,10 +19,9 @@ import numpy as np
 from ocp.core import interrupts
 from ocp.core.errors import InputError, SolveError
 from ocp.core.files import atomic_path
-from ocp.core.limits import check_time_grid
+from ocp.core.limits import check_time_grid, check_within_limits
 from ocp.core.model import Model
 from ocp.core.registry import as_model
-from ocp.core.units import limits_text, quantity_text
 from ocp.physics.atmosphere import check_altitude
 from ocp.simulation.rk4 import rk4_step_function
 
@@ -209,7 +208,7 @@ def simulate(
     times = np.linspace(0.0, duration, steps + 1)
 
     x0 = model.state_array({} if state is None else state)
-    _check_within_limits(model.states, x0[:, None], "initial state")
+    check_within_limits(model.states, x0[:, None], "initial state", "simulate")
     check_initial_altitude(model, x0)
     p = model.parameter_array(parameters)
     hit = model.singularity(x0.reshape(-1, 1))
@@ -217,7 +216,7 @@ def simulate(
         raise InputError(f"simulation cannot start: {hit[1]}")
     dynamics = _dynamics_for(model, backend, compiled)
     u_grid, _ = _control_schedule(model, controls, times[:-1])
-    _check_within_limits(model.controls, u_grid, "control")
+    check_within_limits(model.controls, u_grid, "control", "simulate")
 
     start = time.perf_counter()
     if method == "cvodes":
@@ -283,24 +282,6 @@ def _dynamics_for(model: Model, backend: str, compiled) -> ca.Function:
             f"({expected[0]}, {expected[1]}, {expected[2]}); generate it from this model with ocp codegen"
         )
     return dynamics
-
-
-def _check_within_limits(schema, values: np.ndarray, what: str) -> None:
-    """Every row of ``values`` (one column per time) inside its variable's limits (a state the
-    equations do not admit, such as a negative airspeed, or a control past its travel); InputError
-    naming the first that is not."""
-    lower, upper = schema.lower[:, None], schema.upper[:, None]
-    with np.errstate(invalid="ignore"):
-        bad = ~((values >= lower) & (values <= upper))
-    if not bad.any():
-        return
-    i = int(np.flatnonzero(bad.any(axis=1))[0])
-    var = schema.variables[i]
-    value = values[i][bad[i]][0]
-    raise InputError(
-        f"simulate: {what} {var.name} = {quantity_text(value, var.unit)} is outside its limits "
-        f"{limits_text(var.lower, var.upper, var.unit)}"
-    )
 
 
 def _integrate_cvodes(model, dynamics, x0, u_grid, p, times, rtol, atol) -> np.ndarray:
