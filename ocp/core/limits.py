@@ -25,6 +25,10 @@ some three hours of serial work."""
 MAX_INTERVALS_PER_PHASE = 10_000
 """Most collocation intervals in one maneuver phase (given, or reached by mesh refinement)."""
 
+MAX_PHASE_DURATION_S = 1e6
+"""Longest finite duration bound of a maneuver phase, s (about 11.6 days; an open upper bound,
+``inf``, stays allowed): beyond it the guess's arithmetic overflows, and no flight phase lasts so."""
+
 TRIM_WALL_TIME_S = 30.0
 """Wall-clock limit of one trim solve (IPOPT's ``max_wall_time``), s; a trim takes a fraction of a
 second. A solve that reaches it fails with the status ``Maximum_WallTime_Exceeded``."""

@@ -10,6 +10,7 @@ from typing import Protocol
 
 from ocp.core.cache import cached
 from ocp.core.errors import InputError, UnknownNameError
+from ocp.core.limits import MAX_PHASE_DURATION_S
 from ocp.core.model import Model
 from ocp.maneuvers.collocation import TRANSCRIPTIONS
 from ocp.maneuvers.mesh import Mesh
@@ -103,10 +104,16 @@ class Phase:
         lo, hi = self.duration
         if lo < 0 or hi <= 0:
             raise InputError(f"phase '{name}': duration must be positive, got [{lo:g}, {hi:g}] s")
-        self.duration_guess = None if duration_guess is None else _number(duration_guess, "duration_guess")
-        if self.duration_guess is not None and not (lo <= self.duration_guess <= hi):
+        if lo > MAX_PHASE_DURATION_S or MAX_PHASE_DURATION_S < hi < INF:
             raise InputError(
-                f"phase '{name}': duration_guess {self.duration_guess:g} s is outside [{lo:g}, {hi:g}]"
+                f"phase '{name}': duration [{lo:g}, {hi:g}] s is beyond the {MAX_PHASE_DURATION_S:g} s a "
+                "phase may last (MAX_PHASE_DURATION_S); an open upper bound is inf"
+            )
+        self.duration_guess = None if duration_guess is None else _number(duration_guess, "duration_guess")
+        guess_hi = min(hi, MAX_PHASE_DURATION_S)
+        if self.duration_guess is not None and not (lo <= self.duration_guess <= guess_hi):
+            raise InputError(
+                f"phase '{name}': duration_guess {self.duration_guess:g} s is outside [{lo:g}, {guess_hi:g}]"
             )
         if transcription not in TRANSCRIPTIONS:
             raise UnknownNameError("transcription", transcription, list(TRANSCRIPTIONS))
@@ -272,7 +279,12 @@ class Phase:
             if isinstance(v, tuple | list):
                 r = as_range(v, f"rate limit of {n}")
             else:
-                lim = abs(_number(v, f"rate limit of {n}"))
+                lim = _number(v, f"rate limit of {n}")
+                if lim < 0:
+                    raise InputError(
+                        f"phase '{self.name}': rate limit of {n} = {lim:g} per s is negative; a rate "
+                        "limit is the largest rate either way (a number >= 0), or (lower, upper)"
+                    )
                 r = (-lim, lim)
             self.rates[n] = r
         return self
