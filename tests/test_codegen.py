@@ -437,7 +437,10 @@ def test_explicit_state_and_controls_override_the_trim(beaver, tmp_path, monkeyp
 
 @pytest.mark.parametrize(
     "flags, named",
-    [(["--state", "V=-5"], "initial state V = -5 m/s"), (["--control", "elevator=60deg"], "control elevator")],
+    [
+        (["--state", "V=-5"], "initial state V = -5 m/s"),
+        (["--control", "elevator=60deg"], "control elevator"),
+    ],
 )
 def test_an_example_outside_the_limits_is_refused_as_simulate_refuses_it(capsys, tmp_path, flags, named):
     out = tmp_path / "ex"

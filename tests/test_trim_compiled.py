@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import ocp
+from ocp.core.errors import InputError
 from ocp.steady import compiled_trim, trim_cache
 
 CASES = [
@@ -105,6 +106,18 @@ def test_switched_off_or_broken_it_is_not_used(monkeypatch, tmp_path):
     point = ocp.trim(ocp.load_model("beaver"), 45.0)
     assert point.success and not point.compiled
     assert not path.exists()
+
+
+@pytest.mark.parametrize("text, mode", [("true", "1"), (" On ", "1"), ("no", "off"), ("", "auto")])
+def test_the_switch_reads_as_the_node_functions_switch_does(monkeypatch, text, mode):
+    monkeypatch.setenv("OCP_COMPILED_TRIM", text)
+    assert compiled_trim._mode() == mode
+
+
+def test_an_unknown_switch_value_is_an_error(monkeypatch):
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "maybe")
+    with pytest.raises(InputError, match=r"OCP_COMPILED_TRIM must be auto, 1 .* or 0 .*'maybe'"):
+        ocp.trim(ocp.load_model("beaver"), 45.0)
 
 
 def fake_compiler(folder):

@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from ocp.core.cache import cached
-from ocp.core.errors import CodegenError, ModelError
+from ocp.core.errors import CodegenError, InputError, ModelError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.condition import TrimCondition
@@ -176,9 +176,19 @@ _LIBRARY_LOCK = threading.RLock()
 
 
 def _mode() -> str:
-    """``OCP_COMPILED_TRIM`` as read: ``off`` for 0, off, no, false; else its text (``auto``, ``1``)."""
-    mode = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
-    return "off" if mode in ("0", "off", "no", "false") else mode
+    """``OCP_COMPILED_TRIM`` as read: ``off`` (0, off, no, false), ``1`` (1, on, yes, true: build at
+    the first trim) or ``auto`` (the default, also empty); InputError for anything else, as
+    ``OCP_COMPILED_NODES`` reads."""
+    text = os.environ.get("OCP_COMPILED_TRIM", "auto").strip().lower()
+    if text in ("0", "off", "no", "false"):
+        return "off"
+    if text in ("1", "on", "yes", "true"):
+        return "1"
+    if text in ("", "auto"):
+        return "auto"
+    raise InputError(
+        f"OCP_COMPILED_TRIM must be auto, 1 (build at the first trim) or 0 (never), got {text!r}"
+    )
 
 
 def _path(model: Model, state: dict) -> Path | None:
