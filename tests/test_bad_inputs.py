@@ -638,6 +638,48 @@ def test_ctrl_c_during_a_maneuver_solve_says_interrupted_and_nothing_of_casadi(t
     assert err.strip().splitlines()[-1] == "ocp: interrupted"
 
 
+def test_an_interrupted_refinement_keeps_its_best_mesh(tmp_path):
+    scenario = Path(__file__).resolve().parents[1] / "scenarios" / "beaver_turn_entry.toml"
+    proc = _start(["solve", str(scenario), "--refine", "--csv", "out.csv", "--json"], tmp_path)
+    seen = _wait_for(proc, b"mesh 1: ")  # mesh 0 solved, the next one started
+    proc.send_signal(signal.SIGTERM)
+    out, err = _finish(proc, seen)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    last = err.strip().splitlines()[-1]
+    kept = re.fullmatch(r"ocp: interrupted; kept mesh iteration (\d+), the most accurate .*\(out.csv\)", last)
+    assert kept, last  # the mesh before the one the signal stopped (solves are fast: 0 or later)
+    k = int(kept.group(1))
+    data = parse_json(out.decode())
+    assert data["refinement_note"].startswith(f"interrupted during mesh iteration {k + 1}; returning mesh")
+    assert data["mesh"]["converged"] is False and len(data["mesh"]["history"]) == k + 1
+    assert (tmp_path / "out.csv").stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
+
+
+def test_an_interrupted_scenario_prints_the_tasks_it_kept(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the sweep's points at once, seconds of them
+    (tmp_path / "s.toml").write_text(
+        '[[task]]\nkind = "trim"\nname = "cruise"\nmodel = "beaver"\nspeed = 45\n\n'
+        '[[task]]\nkind = "sweep"\nname = "long"\nmodel = "beaver"\ngrid = { speed = "36:54:50000" }\n'
+        '[[task]]\nkind = "trim"\nname = "after"\nmodel = "beaver"\nspeed = 50\n'
+    )
+    proc = _start(["run", "s.toml", "--out", "out", "--json"], tmp_path)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "out" / "cruise.json").exists() and time.monotonic() < deadline:
+        time.sleep(0.02)
+    time.sleep(1.0)  # into the sweep
+    proc.send_signal(signal.SIGINT)
+    seen = b""
+    out, err = _finish(proc, seen)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "ocp: interrupted; kept the results of 2 of 3 tasks"
+    tasks = parse_json(out.decode())
+    assert [t["name"] for t in tasks] == ["cruise", "long"] and tasks[0]["success"] is True
+    assert tasks[1]["success"] is False and all((tmp_path / f).is_file() for f in tasks[1]["files"])
+    assert not (tmp_path / "out" / "after.json").exists()
+
+
 def _library_loaded(pid: int) -> bool:
     try:
         return "casadi" in Path(f"/proc/{pid}/maps").read_text()

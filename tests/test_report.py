@@ -453,7 +453,8 @@ model = "beaver"
     assert "trims.slow" in "".join(page.text)
 
 
-def test_an_interrupt_leaves_no_half_written_report(tmp_path):
+def test_an_interrupt_writes_the_report_of_what_was_kept_and_nothing_half_written(tmp_path, monkeypatch):
+    monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the sweep's points at once (no build first)
     (tmp_path / "long.toml").write_text(
         TRIM_ONLY
         + """
@@ -464,8 +465,7 @@ model = "beaver"
 grid = { speed = "35:55:100", altitude = "0:1500:100" }
 """
     )
-    old = "<html>an earlier report</html>"
-    (tmp_path / "r.html").write_text(old)
+    (tmp_path / "r.html").write_text("<html>an earlier report</html>")
     proc = subprocess.Popen(
         [sys.executable, "-m", "ocp", "run", "long.toml", "--report", "r.html"],
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -483,7 +483,11 @@ grid = { speed = "35:55:100", altitude = "0:1500:100" }
         if proc.poll() is None:
             proc.kill()
     assert proc.returncode == 130, err
-    assert (tmp_path / "r.html").read_text() == old
+    assert err.strip().splitlines()[-1] == "ocp: interrupted; kept the results of 2 of 2 tasks; report r.html"
+    # the finished trim, and the sweep's points computed before the signal (marked interrupted)
+    page = Page((tmp_path / "r.html").read_text(encoding="utf-8"))
+    assert "ok" in page.sections[page.section_of("cruise")]["badges"]
+    assert "interrupted" in "".join(page.text) and (tmp_path / "out" / "long.csv").is_file()
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
 
 

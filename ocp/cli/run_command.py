@@ -26,9 +26,11 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
+    from ocp.core import interrupts
     from ocp.core.progress import reporting
     from ocp.maneuvers.progress import SolveProgress
     from ocp.scenario.loader import run_scenario
+    from ocp.scenario.values import ScenarioInterrupted
 
     report = writable_path(args.report, "report")  # before any task runs
     quiet = args.json or args.quiet
@@ -37,8 +39,28 @@ def run(args) -> int:
         if not quiet:
             print(line, file=sys.stderr)
 
-    with reporting(None if quiet else SolveProgress(prefix="    ")):  # the solve tasks' progress
-        results = run_scenario(args.file, args.out, progress=progress, units=args.units, report=report)
+    stopped = None
+    try:
+        with reporting(None if quiet else SolveProgress(prefix="    ")):  # the solve tasks' progress
+            results = run_scenario(args.file, args.out, progress=progress, units=args.units, report=report)
+    except ScenarioInterrupted as exc:  # the tasks finished before it are printed, then exit 130
+        results, stopped = exc.results, exc
+    # a signal now waits until the output is whole (a second one, should stdout's reader not read,
+    # interrupts at once)
+    with interrupts.deferred(second_passes=True):
+        _print(args, results)
+    if stopped is not None:
+        written = f"; report {args.report}" if report is not None else ""
+        sys.stderr.write(
+            f"ocp: interrupted; kept the results of {len(results)} of {stopped.planned} tasks{written}\n"
+        )
+        return 130  # as for any interrupt
+    success = all(r.success for r in results)
+    within = all(r.within_envelope for r in results)
+    return exit_status(success, within, args.strict, "result of a task")
+
+
+def _print(args, results) -> None:
     if args.json:
         print_json(
             [
@@ -61,6 +83,3 @@ def run(args) -> int:
                 for line in (f"{r.name}: {r.summary}", *(f"    wrote {f}" for f in r.files))
             )
         )
-    success = all(r.success for r in results)
-    within = all(r.within_envelope for r in results)
-    return exit_status(success, within, args.strict, "result of a task")

@@ -7,10 +7,12 @@ the passes expected), with ``--json`` too; ``--quiet`` turns it off."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 from ocp.cli.common import print_json, print_text, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
+from ocp.core import interrupts
 from ocp.core.errors import InputError, ScenarioError, shorten
 from ocp.core.units import parse_quantity
 
@@ -51,6 +53,7 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ocp.core.limits import MAX_INTERVALS_PER_PHASE
     from ocp.maneuvers.collocation import MAX_DEGREE
+    from ocp.maneuvers.mesh import SolveInterrupted
     from ocp.maneuvers.progress import SolveProgress
     from ocp.scenario.loader import load_scenario
     from ocp.scenario.maneuver_task import (
@@ -97,25 +100,37 @@ def run(args) -> int:
     with shared_models():  # each model built once, for the checks and the solves
         for name, task in tasks:  # every task checked before the first is solved
             check_solve_task(task, name)
-        results, status = [], 0
+        results, status, stopped, written = [], 0, None, []
         for name, task in tasks:
             progress = None if args.quiet else SolveProgress(prefix=f"{name}: " if len(tasks) > 1 else "")
-            _, solution, _ = solve_task(task, progress)
+            try:
+                _, solution, _ = solve_task(task, progress)
+            except SolveInterrupted as exc:  # during a refinement: its best mesh is kept
+                solution, stopped = exc.solution, exc
             status = max(
                 status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver")
             )
             results.append(solution.to_dict(series=False))
-            if csv_path:
-                target = (
-                    csv_path
-                    if len(tasks) == 1
-                    else csv_path.with_name(f"{csv_path.stem}_{name}{csv_path.suffix}")
-                )
-                write_solution_csv(solution, target)
-            if plot_dir:
-                write_solution_plots(solution, plot_dir, name)
-            if not args.json:
-                print_text(solution.report())
-    if args.json:
-        print_json(results[0] if len(results) == 1 else results)
+            # a signal now waits until this task's outputs are whole (a second one interrupts at once)
+            with interrupts.deferred(second_passes=True):
+                if csv_path:
+                    target = (
+                        csv_path
+                        if len(tasks) == 1
+                        else csv_path.with_name(f"{csv_path.stem}_{name}{csv_path.suffix}")
+                    )
+                    written.append(write_solution_csv(solution, target))
+                if plot_dir and stopped is None:  # figures take seconds: not after an interrupt
+                    write_solution_plots(solution, plot_dir, name)
+                if not args.json:
+                    print_text(solution.report())
+            if stopped is not None:
+                break
+    with interrupts.deferred(second_passes=True):
+        if args.json:
+            print_json(results[0] if len(results) == 1 else results)
+    if stopped is not None:
+        files = f" ({', '.join(written)})" if written else ""
+        sys.stderr.write(f"ocp: interrupted; kept {stopped.kept}{files}\n")
+        return 130  # as for any interrupt
     return status

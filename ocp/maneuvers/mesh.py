@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ocp.core import interrupts
 from ocp.core.errors import InputError
 from ocp.maneuvers.collocation import MAX_DEGREE, Transcription, check_degree
 
@@ -163,6 +164,17 @@ class RefinementSettings:
             raise InputError(f"max_intervals must be a positive integer, got {self.max_intervals!r}")
 
 
+class SolveInterrupted(interrupts.Interrupted):
+    """Ctrl-C (or SIGTERM) during a mesh refinement after a mesh was solved: ``solution`` is the
+    most accurate successful mesh's, its ``refinement_note`` saying so (judged, as a finished
+    solve's is, by the time :meth:`ocp.maneuvers.problem.Maneuver.solve` raises it)."""
+
+    def __init__(self, solution, signum: int, kept: str):
+        super().__init__(signum)
+        self.solution = solution
+        self.kept = kept  # which mesh it is, in words
+
+
 def refine_loop(
     solve: Callable,
     meshes: dict[str, Mesh],
@@ -176,14 +188,26 @@ def refine_loop(
     tolerance. ``solve(meshes, guess) -> ManeuverSolution``. Returns the last solution with its
     ``mesh_history`` (one entry per solve) and ``mesh_converged`` set; when a later mesh fails, or
     the ``deadline`` (a ``time.perf_counter()`` value) passes, the most accurate successful mesh so
-    far is returned instead, with ``refinement_note`` saying so."""
+    far is returned instead, with ``refinement_note`` saying so; an interrupt raises
+    :class:`SolveInterrupted` with it (a plain interrupt before any mesh succeeded)."""
     history: list[dict] = []
     best, note = None, None
     min_degree = {name: min(m.degrees) for name, m in meshes.items()}
     iteration = 0
     while True:
         start = time.perf_counter()
-        solution = solve(meshes, guess)
+        try:
+            solution = solve(meshes, guess)
+        except KeyboardInterrupt as exc:
+            if best is None:
+                raise
+            signum = interrupts.signal_of(exc)
+            interrupts.clear()  # handled here: the solution below is what it keeps
+            kept = (
+                f"mesh iteration {best[2]}, the most accurate successful mesh (error estimate {best[1]:.3g})"
+            )
+            note = f"interrupted during mesh iteration {iteration}; returning {kept}"
+            raise SolveInterrupted(_finished(best[0], history, note, settings), signum, kept) from None
         errors = {ph.name: estimate_errors(ph) for ph in solution.phases}
         max_error = max(float(np.max(e)) for e in errors.values())
         entry = {
@@ -260,6 +284,10 @@ def refine_loop(
         iteration += 1
     if note is not None and best is not None and best[0] is not solution:
         solution = best[0]
+    return _finished(solution, history, note, settings)
+
+
+def _finished(solution, history: list[dict], note: str | None, settings):
     solution.mesh_history = history
     solution.refinement_note = note
     solution.mesh_tolerance = None if settings is None else settings.tolerance

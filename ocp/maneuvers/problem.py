@@ -40,12 +40,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ocp.core import interrupts
 from ocp.core.errors import InputError, UnknownNameError, shorten
 from ocp.core.limits import MAX_INTERVALS_PER_PHASE
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.maneuvers.accuracy import RESIMULATION_TOLERANCE
-from ocp.maneuvers.mesh import Mesh, RefinementSettings
+from ocp.maneuvers.mesh import Mesh, RefinementSettings, SolveInterrupted
 from ocp.maneuvers.options import _integer, check_solve_options
 from ocp.maneuvers.phase import Expression, Phase, _number, as_range
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT
@@ -382,5 +383,11 @@ class Maneuver:
                 solution = refine_loop(solve_mesh, meshes, kinds, settings, guess, notify, deadline)
                 notify.verifying(resimulate)
                 return notify.done(judge(solution, accuracy, resimulate, on_failure))
+            except (
+                SolveInterrupted
+            ) as stopped:  # its best mesh judged as any answer (a second signal stops it)
+                with interrupts.deferred(second_passes=True):
+                    judge(stopped.solution, accuracy, resimulate, "return")
+                raise
             finally:  # compile what the solve ran without, for the next one (not beside its meshes or its check)
                 compiled_nodes.start_pending()

@@ -186,7 +186,9 @@ def run_scenario(
     figures to (:mod:`ocp.report`). It is checked writable before the first task runs and written
     atomically when the tasks are done; also when a task failed, or stopped the scenario with an
     error (that task shown with its error, the ones after it as not run; the error is raised after
-    the report is written). An interrupt writes no report and leaves an existing file untouched."""
+    the report is written). An interrupt raises :class:`~ocp.scenario.values.ScenarioInterrupted`
+    with the results kept (the finished tasks, and the best mesh of a refinement it stopped), after
+    writing the report of them."""
     from ocp.core.display import check_system, display_units
     from ocp.core.files import check_writable
 
@@ -219,10 +221,16 @@ def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> li
             progress(f"[{k + 1}/{len(data['task'])}] {task['kind']} {name}")
         try:
             result = task_runner(task["kind"])(task, out, name)
+        except KeyboardInterrupt as exc:
+            _interrupted(data, results, report, progress, k, exc)
         except OcpError as exc:
             from ocp.core import interrupts
 
-            if report is not None and not interrupts.pending():  # not a failure an interrupt caused
+            if interrupts.pending():  # a failure an interrupt caused
+                _interrupted(
+                    data, results, report, progress, k, interrupts.Interrupted(interrupts.signal_of(exc))
+                )
+            if report is not None:
                 later = [(task_name(t, j), t["kind"]) for j, t in enumerate(data["task"]) if j > k]
                 with contextlib.suppress(OcpError):  # the task's error is the one to report
                     _write_report(data, results, report, progress, (name, task["kind"], str(exc)), later)
@@ -233,6 +241,26 @@ def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> li
     if report is not None:
         _write_report(data, results, report, progress)
     return results
+
+
+def _interrupted(data: dict, results: list, report: Path | None, progress, k: int, exc: KeyboardInterrupt):
+    """Raise ScenarioInterrupted for an interrupt during task ``k``: with the tasks finished before
+    it and what that task kept (a TaskInterrupted), after writing the report of them (the task
+    shown as interrupted where it kept nothing, the later ones as not run)."""
+    from ocp.core import interrupts
+    from ocp.scenario.values import ScenarioInterrupted, TaskInterrupted
+
+    signum = interrupts.signal_of(exc)
+    interrupts.clear()
+    kept = [*results, exc.result] if isinstance(exc, TaskInterrupted) else list(results)
+    tasks = data["task"]
+    if report is not None:
+        name, kind = task_name(tasks[k], k), tasks[k]["kind"]
+        error = None if isinstance(exc, TaskInterrupted) else (name, kind, "interrupted before it finished")
+        later = [(task_name(t, j), t["kind"]) for j, t in enumerate(tasks) if j > k]
+        with interrupts.deferred(second_passes=True), contextlib.suppress(OcpError):
+            _write_report(data, kept, report, progress, error, later)
+    raise ScenarioInterrupted(kept, len(tasks), signum) from None
 
 
 def _write_report(data: dict, results, path: Path, progress, error=None, not_run=()) -> None:

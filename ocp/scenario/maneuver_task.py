@@ -16,11 +16,22 @@ import contextlib
 import copy
 from pathlib import Path
 
+from ocp.core import interrupts
 from ocp.core.errors import InputError, ScenarioError, TrimError
 from ocp.core.files import atomic_path
 from ocp.core.progress import current as current_reporter
 from ocp.maneuvers.from_dict import TOP_KEYS, actuated_model, maneuver_from_dict
-from ocp.scenario.values import COMMON_KEYS, TaskResult, check_keys, flag, model_for, trim_kwargs, write_json
+from ocp.scenario.values import (
+    COMMON_KEYS,
+    TaskInterrupted,
+    TaskResult,
+    check_keys,
+    figures_kept,
+    flag,
+    model_for,
+    trim_kwargs,
+    write_json,
+)
 from ocp.steady.condition import CONDITION_NAMES
 
 SOLVE_TASK_KEYS = COMMON_KEYS | set(TOP_KEYS) | {"trims", "plot", "actuators"}
@@ -152,12 +163,19 @@ def write_solution_csv(solution, path: Path) -> str:
 
 
 def run_solve_task(task: dict, out: Path, name: str) -> TaskResult:
+    from ocp.maneuvers.mesh import SolveInterrupted
+
     check_solve_task(task, name)
-    model, solution, _ = solve_task(task, current_reporter())  # ``ocp run`` may set one
+    stopped = None
+    try:
+        model, solution, _ = solve_task(task, current_reporter())  # ``ocp run`` may set one
+    except SolveInterrupted as exc:  # during a refinement: its best mesh is kept
+        model, solution, stopped = exc.solution.model, exc.solution, exc
     data = solution.to_dict(series=False)
-    files = [write_json(out / f"{name}.json", data), write_solution_csv(solution, out / f"{name}.csv")]
-    if flag(task, "plot", True, f"task '{name}'"):
-        files += write_solution_plots(solution, out, name)
+    with interrupts.deferred(second_passes=True):  # a signal waits until the files are whole
+        files = [write_json(out / f"{name}.json", data), write_solution_csv(solution, out / f"{name}.csv")]
+    if stopped is None and flag(task, "plot", True, f"task '{name}'"):  # figures take seconds
+        stopped = figures_kept(files, lambda: write_solution_plots(solution, out, name))
     accuracy = solution.accuracy
     worst = accuracy.deviations and max(accuracy.deviations, key=lambda d: d["relative"])
     deviation = (
@@ -176,4 +194,9 @@ def run_solve_task(task: dict, out: Path, name: str) -> TaskResult:
         summary += "\n    WARNING: outside the model's data envelope: " + "; ".join(
             m.message for m in solution.outside_envelope
         )
-    return TaskResult(name, "solve", bool(solution.success), summary, files, data, solution.within_envelope)
+    result = TaskResult(name, "solve", bool(solution.success), summary, files, data, solution.within_envelope)
+    if stopped is not None:
+        kept = getattr(stopped, "kept", "the solution; its figures not drawn")
+        result.summary += f"\n    interrupted: kept {kept}"
+        raise TaskInterrupted(result, stopped.signum)
+    return result

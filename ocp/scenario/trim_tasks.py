@@ -6,13 +6,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ocp.core import interrupts
 from ocp.core.errors import ScenarioError, TrimError, UnknownNameError, shorten
 from ocp.scenario.values import (
     COMMON_KEYS,
     TRIM_KEYS,
     TRIM_OTHER,
+    TaskInterrupted,
     TaskResult,
     check_keys,
+    figures_kept,
     flag,
     model_for,
     named_values,
@@ -131,18 +134,25 @@ def run_sweep_task(task: dict, out: Path, name: str) -> TaskResult:
     from ocp.steady.sweeping import SweepInterrupted, sweep
 
     model, grid, kwargs, plot = check_sweep_task(task, name)
+    stopped = None
     try:
         result = sweep(model, grid, **kwargs)
     except SweepInterrupted as exc:  # keep the points finished, marked incomplete, then stop
-        if exc.result.points:
-            write_json(out / f"{name}.json", exc.result.to_dict())
-            exc.result.to_csv(out / f"{name}.csv")
-        raise
-    files = [write_json(out / f"{name}.json", result.to_dict()), str(result.to_csv(out / f"{name}.csv"))]
-    if plot:
-        files.append(str(result.plot(out / f"{name}.png")))
-    ok = result.succeeded == len(result.points)
+        if not exc.result.points:
+            raise
+        result, stopped = exc.result, exc
+    with interrupts.deferred(second_passes=True):  # a signal waits until the files are whole
+        files = [write_json(out / f"{name}.json", result.to_dict()), str(result.to_csv(out / f"{name}.csv"))]
+    drawn = None
+    if plot and stopped is None:  # a figure takes seconds: not after an interrupt
+        drawn = figures_kept(files, lambda: [str(result.plot(out / f"{name}.png"))])
+    ok = result.succeeded == len(result.points) and stopped is None
     summary = f"sweep {model.label}: {result.succeeded}/{len(result.points)} points trimmed"
+    if stopped is not None:
+        summary += f" (interrupted: {len(result.points)} of {result.planned} points computed)"
+    if drawn is not None:
+        summary += " (interrupted while drawing its figure, not written)"
+    stopped = stopped or drawn
     if result.points_outside_envelope:
         summary += f"\n    WARNING: {result.points_outside_envelope} trimmed points lie outside the model's data envelope"
     data = {
@@ -150,7 +160,10 @@ def run_sweep_task(task: dict, out: Path, name: str) -> TaskResult:
         "points": len(result.points),
         "points_outside_envelope": result.points_outside_envelope,
     }
-    return TaskResult(name, "sweep", ok, summary, files, data, result.points_outside_envelope == 0)
+    task_result = TaskResult(name, "sweep", ok, summary, files, data, result.points_outside_envelope == 0)
+    if stopped is not None:
+        raise TaskInterrupted(task_result, stopped.signum)
+    return task_result
 
 
 def check_simulate_task(task: dict, name: str):

@@ -8,7 +8,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ocp.core import files
+from ocp.core import files, interrupts
 from ocp.core.errors import OcpError, ScenarioError, shorten
 from ocp.core.registry import load_model
 from ocp.core.units import parse_quantity
@@ -32,6 +32,39 @@ class TaskResult:
     data: dict = field(default_factory=dict)
     within_envelope: bool = True  # False when a result lies outside the model's data envelope
     units: dict[str, str] = field(default_factory=dict)  # SI unit of each variable of the model (reports)
+
+
+class TaskInterrupted(interrupts.Interrupted):
+    """Ctrl-C (or SIGTERM) that stopped a task after part of its work was kept: ``result`` is the
+    TaskResult of that part (its files written)."""
+
+    def __init__(self, result: TaskResult, signum: int):
+        super().__init__(signum)
+        self.result = result
+
+
+class ScenarioInterrupted(interrupts.Interrupted):
+    """Ctrl-C (or SIGTERM) during :func:`ocp.scenario.loader.run_scenario`: ``results`` are the
+    tasks finished before it (and what the interrupted task kept, if anything), ``planned`` the
+    number of tasks of the file."""
+
+    def __init__(self, results: list[TaskResult], planned: int, signum: int):
+        super().__init__(signum)
+        self.results = results
+        self.planned = planned
+
+
+def figures_kept(files: list[str], draw) -> interrupts.Interrupted | None:
+    """Add the files ``draw()`` writes (figures, after a task's results) to ``files``; an interrupt
+    while drawing is returned (the figure it stopped is not written, the results stay) for the
+    task to raise as TaskInterrupted with its result."""
+    try:
+        files += draw()
+    except KeyboardInterrupt as exc:
+        signum = interrupts.signal_of(exc)
+        interrupts.clear()
+        return interrupts.Interrupted(signum)
+    return None
 
 
 def check_keys(task: dict, allowed: set[str], where: str) -> None:
