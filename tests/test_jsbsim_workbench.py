@@ -73,6 +73,14 @@ def test_trim_outside_the_alpha_tables_is_flagged(c172x, cruise):
     assert [v.name for v in slow.outside_envelope] == ["alpha"]
 
 
+def test_results_name_the_aircraft(c172x, cruise):
+    """``"model"`` in every result is what ``load_model`` takes back, not the bare ``jsbsim``."""
+    assert cruise.to_dict()["model"] == "jsbsim:c172x"
+    assert ocp.linearize(c172x, cruise).to_dict()["model"] == "jsbsim:c172x"
+    assert ocp.simulate(c172x, 0.1, cruise.state, cruise.controls).model == "jsbsim:c172x"
+    assert ocp.load_model(cruise.model).label == "jsbsim:c172x"
+
+
 def test_model_card_lists_the_envelope(c172x):
     """The card that ``python -m ocp models jsbsim:c172x --json`` prints (the CLI itself is run by
     tests/test_jsbsim_import.py)."""

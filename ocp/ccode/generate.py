@@ -274,7 +274,7 @@ def codegen(
         stage.commit(own_files(c_name))
     final = {role: out_dir / path.name for role, path in files.items()}
     return CodegenResult(
-        model=model.name,
+        model=model.label,
         c_name=c_name,
         out_dir=out_dir,
         files=dict(sorted(final.items(), key=lambda kv: FILE_ORDER.index(kv[0]))),

@@ -344,7 +344,7 @@ def linearize(
     units = {v.name: v.unit for s in (model.states, model.controls, model.outputs) for v in s}
     nominal = {v.name: float(v.nominal) for s in (model.states, model.controls, model.outputs) for v in s}
     return LinearModel(
-        model=model.name,
+        model=model.label,
         A=A,
         B=B[:, ii],
         C=C[oi, :],
@@ -376,9 +376,10 @@ def _operating_point(model: Model, trim_point):
                 "linearize: give a TrimPoint (ocp.trim) or a mapping with 'state', 'controls', "
                 f"'parameters'; got {type(trim_point).__name__}"
             )
-    point_model = getattr(trim_point, "model", model.name)
-    if isinstance(point_model, str) and point_model != model.name:
-        raise InputError(f"linearize: the trim point is of model '{point_model}', not '{model.name}'")
+    point_model = getattr(trim_point, "model", model.label)
+    # the label names the aircraft (jsbsim:c172x); a point saved with the bare name still serves
+    if isinstance(point_model, str) and point_model not in (model.label, model.name):
+        raise InputError(f"linearize: the trim point is of model '{point_model}', not '{model.label}'")
     if getattr(trim_point, "success", True) is False:
         raise InputError(
             f"linearize: the trim point did not converge ({getattr(trim_point, 'status', '')}); "

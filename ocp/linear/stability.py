@@ -270,7 +270,7 @@ def stability_derivatives(model, linear) -> StabilityDerivatives:
             units[key] = f"{'m/s^2' if k < 3 else 'rad/s^2'} per {per}"
     coefficients = {n: float(v) for n, v in zip(COEFFICIENTS, coeff, strict=True)}
     return StabilityDerivatives(
-        model=model.name,
+        model=model.label,
         reference=geo,
         trim={"V": V0, "alpha": alpha0, "qbar": qbar, "mass": mass,
               "Ixx_s": float(Js[0, 0]), "Iyy_s": float(Js[1, 1]), "Izz_s": float(Js[2, 2])},

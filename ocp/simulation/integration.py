@@ -238,7 +238,7 @@ def simulate(
     y_all = np.asarray(model.output_function.map(len(times))(x_all, u_all, p))
     units = model.units
     return SimulationResult(
-        model=model.name,
+        model=model.label,
         time=times,
         states={n: x_all[i] for i, n in enumerate(model.state_names)},
         controls={n: u_all[i] for i, n in enumerate(model.control_names)},

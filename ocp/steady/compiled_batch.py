@@ -119,7 +119,7 @@ def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y,
         ]  # fmt: skip
     units = trim_units(model)
     residual_names = tuple(problem.constraint_names)
-    same = {**TrimPoint.plain_defaults(), "model": model.name, "success": True, "status": "Newton_Converged",
+    same = {**TrimPoint.plain_defaults(), "model": model.label, "success": True, "status": "Newton_Converged",
             "solve_time_s": elapsed, "method": "newton", "compiled": True, "_model": model}  # fmt: skip
     states, controls = _named(model.states.names, Z[:nx]), _named(model.controls.names, Z[nx : nx + nu])
     outputs, residuals = _named(model.outputs.names, Y), _named(residual_names, R)

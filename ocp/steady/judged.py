@@ -64,7 +64,7 @@ def judged_point(
     success = status in SOLVED and finite and max_residual <= RESIDUAL_TOLERANCE
     singular = model.singularity(x.reshape(-1, 1)) if finite else None
     point = TrimPoint(
-        model=model.name, condition=cond, success=success, status=status,
+        model=model.label, condition=cond, success=success, status=status,
         iterations=int(stats.get("iter_count", -1)), solve_time_s=elapsed,
         state=model.states.to_dict(x), controls=model.controls.to_dict(u),
         parameters=model.parameters.to_dict(p), outputs=y, residuals=residuals, max_residual=max_residual,

@@ -191,7 +191,7 @@ def prepare(
     from the physics guess computed here."""
     fixed, climb_control, problem, p, lbx, ubx, pars = _setup(model, cond)
     nx, nu = len(model.states), len(model.controls)
-    if guess is not None and guess.model == model.name:
+    if guess is not None and guess.model in (model.label, model.name):
         x0 = model.states.to_array(guess.state)
         u0 = model.controls.to_array(guess.controls)
         aux0 = np.array(

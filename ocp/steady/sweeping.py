@@ -310,14 +310,14 @@ def sweep(
                 if not interrupts.is_interrupt(exc):
                     raise
                 partial = SweepResult(
-                    model.name, grid, grid_values[: len(points)], points, False, True, total
+                    model.label, grid, grid_values[: len(points)], points, False, True, total
                 )
                 raise SweepInterrupted(partial, interrupts.signal_of(exc)) from None
         else:
             points, grid_values = _run_parallel(
                 model, conditions, grid, grid_values, executor, progress, chunks
             )
-    return SweepResult(model=model.name, grid=grid, grid_values=grid_values, points=points)
+    return SweepResult(model=model.label, grid=grid, grid_values=grid_values, points=points)
 
 
 def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condition):
@@ -368,6 +368,6 @@ def _run_parallel(model, conditions, grid, grid_values, executor, progress, chun
         points += finished[k]
         values += grid_values[a : a + len(finished[k])]
     if interrupt is not None:
-        partial = SweepResult(model.name, grid, values, points, False, True, total)
+        partial = SweepResult(model.label, grid, values, points, False, True, total)
         raise SweepInterrupted(partial, interrupts.signal_of(interrupt)) from None
     return points, values
