@@ -68,6 +68,20 @@ def test_climb_beyond_the_engine_fails_with_the_throttle_named(f16):
     assert "throttle at its upper limit 1" in message and "V_dot" in message
 
 
+def test_an_inverted_steady_state_is_no_sideslip_trim(f16):
+    """At 200 m/s and 3000 m the upright steady sideslip runs out of rudder just below 10 deg; the
+    solver then finds a steady state banked past 90 deg with negative g, which is not the trim asked
+    for."""
+    upright = ocp.trim(f16, 200.0, altitude=3000.0, sideslip=math.radians(9.5))
+    assert abs(upright.state["phi"]) < math.pi / 2 and upright.outputs["load_factor"] > 0
+    with pytest.raises(
+        TrimError, match=r"inverted flight \(bank 139\.\d deg, load factor -0\.7\d+\)"
+    ) as info:
+        ocp.trim(f16, 200.0, altitude=3000.0, sideslip=math.radians(10.0))
+    point = info.value.trim_point
+    assert not point.success and point.max_residual < 1e-8  # steady, but not upright
+
+
 def test_smooth_table_options_trim_across_the_envelope():
     """The B-spline tables (for optimal control) trim as reliably as the book's linear lookup."""
     smooth = ocp.load_model("f16", interpolation="bspline", engine="smooth")

@@ -22,7 +22,7 @@ from ocp.core.errors import TrimError
 from ocp.core.fastcall import BufferedFunction
 from ocp.core.model import Model
 from ocp.steady.compiled_trim import CompiledTrim, compiled_trim, condition_matrix, covered_kind
-from ocp.steady.judged import judged_point, trim_units
+from ocp.steady.judged import judged_point, trim_units, upright
 from ocp.steady.newton import TARGET
 from ocp.steady.problem import RESIDUAL_TOLERANCE
 from ocp.steady.result import TrimPoint
@@ -104,13 +104,18 @@ def _solve(model: Model, kind: str, fast: CompiledTrim, conditions: list) -> lis
 def _judged(model, kind, fast, conditions, setups, Z, iterations, elapsed, R, Y, outside, converged) -> list:
     """The TrimPoint of each converged point of a block whose answer passes the checks of a single
     trim (:func:`ocp.steady.judged.judged_point`: every number finite, every steady residual within
-    RESIDUAL_TOLERANCE, clear of the Euler singularity), None for the others; the block's numbers
+    RESIDUAL_TOLERANCE, clear of the Euler singularity, upright), None for the others; the block's numbers
     judged at once, the points then made from lists."""
     problem, LB, UB, P, PARS = setups
     nx, nu = problem.nx, problem.nu
     with np.errstate(invalid="ignore"):
         worst = np.max(np.abs(R), axis=0) if R.shape[0] else np.zeros(Z.shape[1])
-        passed = converged & np.all(np.isfinite(Z), axis=0) & (worst <= RESIDUAL_TOLERANCE)
+        passed = (
+            converged
+            & np.all(np.isfinite(Z), axis=0)
+            & (worst <= RESIDUAL_TOLERANCE)
+            & upright(model, Z[:nx])
+        )
     if model.singularity(Z[:nx, passed]) is not None:  # some point near it: each judged alone
         return [
             assemble(model, cond, kind, fast, (problem, LB[:, b], UB[:, b], P[:, b], PARS[:, b]), Z[:, b],

@@ -81,10 +81,30 @@ def judged_point(
             "reported there (a maneuver through it can use the quaternion layout)"
         )
         raise TrimError(point.message, point)
+    if success and not upright(model, x):
+        point.success = False
+        bank = math.degrees(point.state["phi"])
+        n = point.outputs.get("load_factor")
+        point.message = (
+            f"cannot trim {model.label} at {cond.describe()}: the steady state found is inverted flight "
+            f"(bank {bank:.4g} deg" + (f", load factor {n:.3g}" if n is not None else "") + "), which the "
+            "condition does not ask for (a given bank lies within +/-90 deg); no upright trim was found"
+        )
+        raise TrimError(point.message, point)
     if not success:
         point.message = failure_message(model, point, z, lbx, ubx, status, max_residual)
         raise TrimError(point.message, point)
     return point
+
+
+def upright(model: Model, x: np.ndarray) -> np.ndarray | bool:
+    """Whether the bank of each state (a column of ``x``, or one vector) lies within +/-90 deg: a
+    trim condition never asks for inverted flight (True for a model without ``phi``)."""
+    if "phi" not in model.state_names:
+        return True
+    phi = np.asarray(x)[model.states.index("phi")]
+    with np.errstate(invalid="ignore"):
+        return np.abs(phi) <= math.pi / 2
 
 
 def trim_units(model: Model) -> dict[str, str]:
