@@ -391,6 +391,8 @@ def test_example_builds_with_make_and_matches_rk4_simulation(beaver, tmp_path):
         (["--duration", "abc"], "--duration takes a positive number of seconds, got 'abc'"),
         (["--duration"], "--duration takes a positive number of seconds, got 'nothing'"),
         (["--bench", "2.5"], "--bench takes a whole number of calls"),
+        (["--duration", "1e300", "--dt", "1e-300"], "is more than 1000000 steps"),  # as MAX_TIME_SAMPLES
+        (["--duration", "1e6", "--dt", "0.5"], "is more than 1000000 steps"),
     ):
         bad = subprocess.run([str(folder / "beaver_sim"), *args], capture_output=True, text=True)
         assert bad.returncode == 2 and said in bad.stderr and bad.stdout == "", args

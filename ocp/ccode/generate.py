@@ -75,6 +75,7 @@ from ocp.core.files import json_text
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.core.variables import check_within_limits
 
 __all__ = [
     "CHECK_POINTS",
@@ -235,6 +236,13 @@ def codegen(
     compiler = find_compiler() if compile else None
     macros = macro_names(model, c_name.upper())
     point = operating_point(model, trim, state, controls, parameters) if example else None
+    if point is not None:  # as simulate refuses them (the FMU export checks its start values itself)
+        check_within_limits(
+            model.states, model.state_array(point["state"]), "the example's initial state", "codegen"
+        )
+        check_within_limits(
+            model.controls, model.control_array(point["controls"]), "the example's control", "codegen"
+        )
     if not parameters and point is not None and isinstance(getattr(trim, "parameters", None), Mapping):
         parameters = trim.parameters  # a trim holds for the parameters it was computed with
     p_values = model.parameter_array(parameters)

@@ -6,7 +6,6 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from ocp.core.errors import CodegenError, InputError, OcpError
-from ocp.core.limits import check_within_limits
 from ocp.core.model import Model
 from ocp.steady.solver import trim as trim_at_default
 
@@ -45,8 +44,6 @@ def operating_point(model: Model, trim, state, controls, parameters) -> dict:
         base_u = model.control_array(trim.controls)
     x = model.state_array(state or {}, base_x)
     u = model.control_array(controls or {}, base_u)
-    check_within_limits(model.states, x, "the example's initial state", "codegen")
-    check_within_limits(model.controls, u, "the example's control", "codegen")
     if trim is not None and (state or controls):
         source += ", with the given state and controls"
     return {"source": source, "state": model.states.to_dict(x), "controls": model.controls.to_dict(u)}

@@ -9,6 +9,7 @@ import numpy as np
 
 from ocp.ccode.identifiers import c_identifier
 from ocp.core.errors import CodegenError
+from ocp.core.limits import MAX_TIME_SAMPLES
 from ocp.core.model import Model
 
 _KINDS = (("X", "states"), ("U", "controls"), ("P", "parameters"), ("Y", "outputs"))
@@ -161,6 +162,7 @@ def example_main(
         nab=max(len(model.states) * len(model.states), 1),
         nbb=max(len(model.states) * len(model.controls), 1),
         duration=_c_number(duration),
+        max_steps=MAX_TIME_SAMPLES,
         header=_c_string(header),
         trim_decl=trim_bench_code(model, c_name, x, _c_number) if trim else "",
         trim_call="  if (bench_trim(calls / 100 + 1)) return 1;\n" if trim else "",
@@ -401,6 +403,11 @@ int main(int argc, char* argv[]) {
       fprintf(stderr, "%s: unknown argument '%s'; ", argv[0], argv[i]);
       return usage(stderr, argv[0], 2);
     }
+  }
+  if (!calls && !(duration / dt <= ${max_steps})) {
+    fprintf(stderr, "%s: --duration %g s in steps of --dt %g s is more than ${max_steps} steps; "
+            "give a shorter duration or a larger step\\n", argv[0], duration, dt);
+    return 2;
   }
   for (k = 0; k < 4; ++k) {
     functions[k].incref();

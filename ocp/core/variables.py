@@ -371,3 +371,26 @@ def as_column(value, length: int, where: str, sym=ca.SX, expected: str = ""):
         got = f"{rows} entr{'y' if rows == 1 else 'ies'}" if cols == 1 else f"a {rows}x{cols} matrix"
         raise ModelError(f"{where} as {got}; expected a {length}x1 column{expected}")
     return value
+
+
+def check_within_limits(schema, values, what: str, command: str) -> None:
+    """Every row of ``values`` (a variable of ``schema`` per row, one column per time or a 1-D
+    vector) inside its variable's limits (a state the equations do not admit, such as a negative
+    airspeed, or a control past its travel); InputError ``"<command>: <what> <name> = <value> is
+    outside its limits [...]"`` naming the first that is not (NaN included)."""
+    from ocp.core.units import limits_text, quantity_text
+
+    values = np.asarray(values, dtype=float)
+    values = values.reshape(-1, 1) if values.ndim == 1 else values
+    lower, upper = schema.lower[:, None], schema.upper[:, None]
+    with np.errstate(invalid="ignore"):
+        bad = ~((values >= lower) & (values <= upper))
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad.any(axis=1))[0])
+    var = schema.variables[i]
+    value = values[i][bad[i]][0]
+    raise InputError(
+        f"{command}: {what} {var.name} = {quantity_text(value, var.unit)} is outside its limits "
+        f"{limits_text(var.lower, var.upper, var.unit)}"
+    )

@@ -19,9 +19,10 @@ import numpy as np
 from ocp.core import interrupts
 from ocp.core.errors import InputError, SolveError
 from ocp.core.files import atomic_path
-from ocp.core.limits import check_time_grid, check_within_limits
+from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.core.variables import check_within_limits
 from ocp.physics.atmosphere import check_altitude
 from ocp.simulation.rk4 import rk4_step_function
 
