@@ -712,6 +712,17 @@ def test_output_into_a_closed_pipe_exits_quietly(tmp_path):
     assert producer.returncode == 141 and err == ""
 
 
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")
+def test_output_onto_a_full_disk_is_one_line(tmp_path):
+    with open("/dev/full", "w") as full:
+        done = subprocess.run(
+            [sys.executable, "-m", "ocp", "trim", "beaver", "--speed", "45", "--json"],
+            cwd=tmp_path, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120,
+        )  # fmt: skip
+    assert done.returncode == 2
+    assert done.stderr == "ocp: error: cannot write to standard output: No space left on device\n"
+
+
 def test_sigterm_during_codegen_leaves_no_staging_folder(tmp_path):
     proc = _start(["codegen", "beaver", "--out", "c", "--compile", "--example"], tmp_path)
     deadline = time.monotonic() + 30

@@ -7,7 +7,7 @@ import math
 import sys
 from pathlib import Path
 
-from ocp.core.errors import InputError, shorten
+from ocp.core.errors import InputError, OcpError, shorten
 from ocp.core.files import check_writable, json_text
 from ocp.core.units import parse_quantity
 from ocp.core.variables import Schema
@@ -70,5 +70,10 @@ def _write_whole(text: str) -> None:
     from ocp.core import interrupts
 
     with interrupts.deferred(second_passes=True):
-        sys.stdout.write(text)
-        sys.stdout.flush()
+        try:
+            sys.stdout.write(text)
+            sys.stdout.flush()
+        except BrokenPipeError:
+            raise  # the reader went away: the command stops quietly
+        except OSError as exc:  # a full disk, a closed descriptor, ...
+            raise OcpError(f"cannot write to standard output: {exc.strerror or exc}") from None
