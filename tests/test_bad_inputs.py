@@ -188,6 +188,8 @@ CLI_CASES = [
     cli("lin-plot-file", "linearize beaver --plot afile", 2, "--plot 'afile' is a file", "give a folder", files={"afile": "mine"}),
     cli("lin-point-mass", "linearize f4_climb --speed 200", 2, "cannot be trimmed"),
     # --- sweep ---------------------------------------------------------------------------------------
+    cli("sweep-csv-below-a-file", "sweep beaver --speed 40,45 --csv afile/x.csv", 2, "'afile' is a file, not a folder", files={"afile": "text"}),
+    cli("sweep-csv-empty", ["sweep", "beaver", "--speed", "40,45", "--csv", ""], 2, "--csv: the file name is empty"),
     cli("sweep-count-1e7", "sweep beaver --speed 40:60:10000000", 2, "count 10,000,000", "100,000 grid points", "MAX_SWEEP_POINTS"),
     cli("sweep-grid-1e7", "sweep beaver --speed 40:60:10000 --altitude 0:100:1000", 2, "grid points: 10,000,000", "100,000"),
     cli("sweep-dask-unreachable", "sweep beaver --speed 40,45 --executor dask --scheduler tcp://127.0.0.1:1", 2, "cannot reach the Dask scheduler at 'tcp://127.0.0.1:1'", "tcp://host:port", needs="dask"),

@@ -41,6 +41,8 @@ def _special(path: Path) -> bool:
 def check_writable(path: str | Path, what: str = "output") -> Path:
     """``path`` if a file can be written there (its folder exists and is writable, it is not a
     folder); nothing is created. InputError naming ``what`` otherwise."""
+    if str(path) == "":
+        raise InputError(f"{what}: the file name is empty; give a file name")
     path = Path(path)
     shown = shorten(str(path))
     if path.is_dir():
@@ -52,6 +54,9 @@ def check_writable(path: str | Path, what: str = "output") -> Path:
     target = Path(os.path.realpath(path))
     folder = target.parent
     if not folder.is_dir():
+        above = next((p for p in path.parents if p.exists()), None)  # as given, not resolved
+        if above is not None and not above.is_dir():
+            raise InputError(f"{what} '{shown}': '{shorten(str(above))}' is a file, not a folder")
         raise InputError(f"{what} '{shown}': folder '{shorten(str(path.parent))}' does not exist")
     if not os.access(folder, os.W_OK | os.X_OK):
         raise InputError(f"{what} '{shown}': folder '{shorten(str(folder))}' is not writable")
