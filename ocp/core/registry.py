@@ -19,7 +19,7 @@ import importlib
 import warnings
 from importlib.metadata import entry_points
 
-from ocp.core.errors import InputError, ModelError, UnknownNameError
+from ocp.core.errors import InputError, ModelError, UnknownNameError, UnknownParameterError
 from ocp.core.model import Model
 
 GROUP = "ocp.models"
@@ -127,7 +127,13 @@ def load_model(name: str, **options) -> Model:
             if keyword in options:
                 raise InputError(f"model name '{name}' sets {keyword}; do not give {keyword}= as well")
         options = {**named, **options}
-    return cls(**options)
+    try:
+        return cls(**options)
+    except UnknownParameterError as exc:  # a misspelt option lands here too: name both kinds
+        keywords = list(model_options(cls))
+        if keywords:
+            exc.args = (f"{exc.args[0]}; or a model option: {', '.join(keywords)}",)
+        raise
 
 
 def model_options(cls: type[Model]) -> dict[str, object]:
