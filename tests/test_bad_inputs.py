@@ -188,6 +188,7 @@ CLI_CASES = [
     cli("lin-plot-file", "linearize beaver --plot afile", 2, "--plot 'afile' is a file", "give a folder", files={"afile": "mine"}),
     cli("lin-point-mass", "linearize f4_climb --speed 200", 2, "cannot be trimmed"),
     # --- sweep ---------------------------------------------------------------------------------------
+    cli("fix-twice", "trim beaver --speed 45 --fix elevator=0 elevator=0.1", 2, "--fix gives elevator twice", "give it once"),
     cli("model-option-misspelt", "trim f16:bogus=1 --speed 150", 2, "unknown parameter 'bogus'; allowed: mass", "or a model option: layout, interpolation, moments, engine"),
     cli("sweep-csv-below-a-file", "sweep beaver --speed 40,45 --csv afile/x.csv", 2, "'afile' is a file, not a folder", files={"afile": "text"}),
     cli("sweep-csv-empty", ["sweep", "beaver", "--speed", "40,45", "--csv", ""], 2, "--csv: the file name is empty"),

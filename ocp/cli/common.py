@@ -22,6 +22,10 @@ def parse_assignments(items: list[str] | None, schema: Schema, flag: str) -> dic
         if not sep or not name:
             raise InputError(f"{flag} expects NAME=VALUE, got '{shorten(item)}'")
         unit = schema[name].unit  # raises UnknownNameError listing the allowed names
+        if name in out:
+            raise InputError(
+                f"{flag} gives {name} twice ({name}={shorten(text)} after {out[name]:g}); give it once"
+            )
         out[name] = parse_quantity(text, unit, what=f"{flag} {name}")
     return out
 
