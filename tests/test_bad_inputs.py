@@ -120,6 +120,7 @@ CLI_CASES = [
     cli("sim-duration-unit", "simulate beaver --duration 5parsec", 2, "unknown unit 'parsec'", "known units"),
     cli("sim-duration-wrong-dim", "simulate beaver --duration 5m", 2, "unit 'm' is a length", "its unit is s"),
     cli("sim-altitude-high", "simulate beaver --duration 1 --state h=1e7", 2, "altitude h 1e+07 m", "-5000 m to 84852 m"),
+    cli("sim-equations-not-finite", "simulate f16 --duration 1 --state V=150 h=84000", 2, "equations of f16 are not finite at the initial state", "V_dot = nan"),
     cli("sim-altitude-low", "simulate beaver --duration 1 --state h=-1e4", 2, "outside the atmosphere", "-5000 m"),
     cli("sim-state-overflow", "simulate beaver --duration 1 --state V=1e309", 2, "--state V", "not a finite number"),
     cli("sim-state-unit-overflow", "simulate beaver --duration 1 --state h=1e308km", 2, "not a finite number in m"),

@@ -218,6 +218,15 @@ def simulate(
     dynamics = _dynamics_for(model, backend, compiled)
     u_grid, _ = _control_schedule(model, controls, times[:-1])
     check_within_limits(model.controls, u_grid, "control", "simulate")
+    with np.errstate(all="ignore"):
+        rates = np.asarray(model.dynamics(x0, u_grid[:, 0], p), dtype=float).reshape(-1)
+    if not np.all(np.isfinite(rates)):
+        name = model.state_names[int(np.flatnonzero(~np.isfinite(rates))[0])]
+        raise InputError(
+            f"simulate: the equations of {model.label} are not finite at the initial state and controls "
+            f"({name}_dot = {rates[model.state_names.index(name)]:g}); they lie where the model's data "
+            "do not reach (see its envelope: ocp models " + model.label + ")"
+        )
 
     start = time.perf_counter()
     if method == "cvodes":
