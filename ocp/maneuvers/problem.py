@@ -315,7 +315,8 @@ class Maneuver:
             error estimate may reach ten times it); see :mod:`ocp.maneuvers.accuracy`
         max_time : float, optional
             wall-clock budget (s) of the whole solve with refinement; when a mesh exceeds it or
-            fails, the most accurate successful mesh so far is returned, and says so
+            fails, the most accurate successful mesh so far is returned, and says so (a Ctrl-C
+            then raises :class:`~ocp.maneuvers.mesh.SolveInterrupted` with it as ``.solution``)
         continuation : bool, default True
             when the first solve from the automatic guess fails, solve easier problems first (a
             coarse mesh, then relaxed final conditions) and start from their answer
