@@ -189,6 +189,7 @@ CLI_CASES = [
     cli("lin-plot-file", "linearize beaver --plot afile", 2, "--plot 'afile' is a file", "give a folder", files={"afile": "mine"}),
     cli("lin-point-mass", "linearize f4_climb --speed 200", 2, "cannot be trimmed"),
     # --- sweep ---------------------------------------------------------------------------------------
+    cli("roll-axis-alone", "trim f16 --speed 150 --roll-axis body", 2, "roll_axis = 'body' is the axis of a steady roll", "give its roll_rate too"),
     cli("fix-twice", "trim beaver --speed 45 --fix elevator=0 elevator=0.1", 2, "--fix gives elevator twice", "give it once"),
     cli("model-option-misspelt", "trim f16:bogus=1 --speed 150", 2, "unknown parameter 'bogus'; allowed: mass", "or a model option: layout, interpolation, moments, engine"),
     cli("sweep-csv-below-a-file", "sweep beaver --speed 40,45 --csv afile/x.csv", 2, "'afile' is a file, not a folder", files={"afile": "text"}),

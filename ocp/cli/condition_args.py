@@ -68,8 +68,8 @@ def condition_from_args(args, model, grid: bool = False) -> tuple[dict, dict]:
                 sweep_grid[f.name] = parse_grid_values(value, f.metadata["unit"], cli_flag(f))
             else:
                 kwargs[f.name] = parse_quantity(value, f.metadata["unit"], what=cli_flag(f))
-        elif kind == "choice":
-            if getattr(args, "roll_rate", None) is not None:
+        elif kind == "choice":  # the roll axis: with a roll rate, or given alone (which is refused)
+            if getattr(args, "roll_rate", None) is not None or value != f.default:
                 kwargs[f.name] = value
         elif kind == "bool":
             kwargs[f.name] = not value if f.metadata.get("negated") else bool(value)

@@ -242,6 +242,10 @@ def make_condition(model: Model, **values) -> TrimCondition:
         out[n] is not None for n in ("turn_rate", "load_factor", "pull_up_rate")
     ):
         raise InputError("trim: a steady roll cannot be combined with a turn or pull-up")
+    if out["roll_rate"] is None and out["roll_axis"] != "stability":
+        raise InputError(
+            f"trim: roll_axis = '{out['roll_axis']}' is the axis of a steady roll; give its roll_rate too"
+        )
     return TrimCondition(**out)
 
 
