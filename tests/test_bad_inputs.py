@@ -135,6 +135,7 @@ CLI_CASES = [
     cli("sim-mass-negative", "simulate beaver --duration 1 --set mass=-5", 2, "parameter 'mass'", "out of range"),
     cli("sim-unknown-parameter", "simulate beaver --duration 1 --set weight=1", 2, "unknown parameter 'weight'", "allowed: mass"),
     cli("sim-method", "simulate beaver --duration 1 --method euler", 2, "invalid choice: 'euler'", "cvodes"),
+    cli("sim-controls-csv-nan", "simulate beaver --duration 1 --controls c.csv", 2, "control CSV 'c.csv' line 2 elevator: 'nan' is not a finite number", files={"c.csv": "time,elevator [deg]\n0,nan\n"}),
     cli("sim-csv-full-device", "simulate beaver --duration 1 --csv /dev/full", 2, "cannot write CSV file '/dev/full'", "No space left"),
     cli("sim-csv-no-folder", "simulate beaver --duration 1 --csv no/such/x.csv", 2, "--csv 'no/such/x.csv'", "does not exist"),
     cli("sim-csv-is-folder", "simulate beaver --duration 1 --csv sub", 2, "--csv 'sub' is a folder", "give a file name", files={"sub/keep": "x"}),

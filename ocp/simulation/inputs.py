@@ -180,6 +180,11 @@ def from_csv(path, controls) -> dict[str, Callable[[float], float]]:
     for k, row in enumerate(rows[1:], start=2):
         if len(row) != len(columns):
             raise InputError(f"control CSV '{shown}' line {k}: {len(row)} values for {len(columns)} columns")
+        for name, cell in zip(["time", *(n for n, _ in columns[1:])], row, strict=False):
+            if _not_finite(cell.strip()):  # before the header's unit is appended to it ('nandeg')
+                raise InputError(
+                    f"control CSV '{shown}' line {k} {name}: '{cell.strip()}' is not a finite number"
+                )
         t = parse_quantity(row[0].strip() + (columns[0][1] or ""), "s", what=f"control CSV line {k} time")
         if times and t <= times[-1]:
             raise InputError(
@@ -194,3 +199,11 @@ def from_csv(path, controls) -> dict[str, Callable[[float], float]]:
         return lambda t: series[max(0, bisect.bisect_right(times, float(t)) - 1)]
 
     return {name: held(series) for (name, _), series in zip(columns[1:], values, strict=True)}
+
+
+def _not_finite(text: str) -> bool:
+    """``text`` is a number that is not finite (nan, inf); other texts are parsed with their units."""
+    try:
+        return not math.isfinite(float(text))
+    except ValueError:
+        return False
