@@ -22,7 +22,7 @@ def manifest_dict(model, c_name, macros, functions, p_values, dt, point, files, 
 
     return {
         "format": MANIFEST_FORMAT,
-        "model": model.name,
+        "model": model.label,
         "c_name": c_name,
         "layout": model.layout,
         "description": model.description,

@@ -150,7 +150,7 @@ def example_main(
     return _MAIN_C.substitute(
         c=c_name,
         C=prefix,
-        model=model.name,
+        model=model.label,
         source=_comment(point["source"]),
         x_init=initializer(model.states, x, "states"),
         u_init=initializer(model.controls, u, "controls"),

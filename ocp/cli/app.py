@@ -3,7 +3,8 @@
 
 Exit statuses: 0 success; 1 a computation that failed (an infeasible trim, a failed solve); 2 a
 user error, printed as one line ``ocp: error: ...``; 130 an interrupt (Ctrl-C or SIGTERM, printed as
-``ocp: interrupted``; a sweep keeps the points it finished); 141 the reader of the output went away
+``ocp: interrupted``, and what was kept: a sweep's finished points, a refinement's best mesh, the
+tasks ``ocp run`` finished; a second signal stops at once); 141 the reader of the output went away
 (``ocp ... | head``), quietly.
 
 Only light modules are imported before :func:`main` runs, so that a Ctrl-C while CasADi and NumPy

@@ -184,7 +184,7 @@ def export_fmu(
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return FmuResult(
-        path=path, model=model.name, model_identifier=c_name, fmi_version=fmi_version, kinds=kinds, guid=guid,
+        path=path, model=model.label, model_identifier=c_name, fmi_version=fmi_version, kinds=kinds, guid=guid,
         platform=plat, dt=float(dt), variables=len(variables), start=start, check=check,
         wall_time_s=time.perf_counter() - started,
     )  # fmt: skip

@@ -289,7 +289,7 @@ class ManeuverSolution:
         ``resimulation_max_error``: per state, SI (None when not re-simulated)."""
         resim = self.resimulation
         out = {
-            "model": self.model.label,
+            "model": getattr(self.model, "base", self.model).label,  # what load_model takes (actuators aside)
             "success": self.success,
             "status": self.status,
             "solver_status": self.solver_status or self.status,

@@ -11,9 +11,10 @@ scaled residual is above the Python trim's Newton target (:data:`ocp.steady.newt
 more step and its check, and only where that is still above it, CasADi's ``fast_newton`` from there
 (or, should the steps have left the finite numbers, from the guess) and its check. The check gives
 ``status`` 0 when every steady residual is below the trim tolerance (``residual``, the largest, SI),
-every unknown inside its limits and the condition inside the ranges ``ocp.trim`` accepts (a positive
-speed, an altitude of the atmosphere model, ...), else 1 (no trim there: a wrong answer is never
-reported as one); the same evaluation gives the scaled residual each test reads.
+every unknown inside its limits, the bank within +/-90 deg, and the condition inside the ranges
+``ocp.trim`` accepts (a positive speed, an altitude of the atmosphere model, ...), else 1 (no trim
+there: a wrong answer is never reported as one); the same evaluation gives the scaled residual each
+test reads.
 
 Two kinds: the coordinated trim (the turn rate given, also zero: the slip ball centred), which
 ``ocp codegen --trim`` generates as ``<model>_trim``, and with ``straight=True`` the straight
@@ -116,6 +117,8 @@ def trim_function(model: Model, name: str, straight: bool = False) -> ca.Functio
             inside = ca.logic_and(inside, z[i] > lbx[i])
         if np.isfinite(ubx[i]):
             inside = ca.logic_and(inside, z[i] < ubx[i])
+    if "phi" in model.state_names:  # upright, as ocp.steady.judged.upright requires
+        inside = ca.logic_and(inside, ca.fabs(z[ix("phi")]) <= math.pi / 2)
     ok = ca.logic_and(ca.logic_and(inside, largest <= RESIDUAL_TOLERANCE), largest == largest)
     status = ca.if_else(ca.logic_and(ok, _valid_condition(c, straight)), 0, 1)
     norm = ca.mmax(ca.fabs(r / problem.constraint_scales))
