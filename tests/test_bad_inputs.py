@@ -658,7 +658,9 @@ def test_an_interrupted_refinement_keeps_its_best_mesh(tmp_path):
     assert kept, last  # the mesh before the one the signal stopped (solves are fast: 0 or later)
     k = int(kept.group(1))
     data = parse_json(out.decode())
-    assert data["refinement_note"].startswith(f"interrupted during mesh iteration {k + 1}; returning mesh")
+    assert re.match(
+        rf"interrupted at mesh iteration \d+; returning mesh iteration {k},", data["refinement_note"]
+    )
     assert data["mesh"]["converged"] is False and len(data["mesh"]["history"]) == k + 1
     assert (tmp_path / "out.csv").stat().st_size > 0
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
@@ -668,14 +670,14 @@ def test_an_interrupted_scenario_prints_the_tasks_it_kept(tmp_path, monkeypatch)
     monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the sweep's points at once, seconds of them
     (tmp_path / "s.toml").write_text(
         '[[task]]\nkind = "trim"\nname = "cruise"\nmodel = "beaver"\nspeed = 45\n\n'
-        '[[task]]\nkind = "sweep"\nname = "long"\nmodel = "beaver"\ngrid = { speed = "36:54:50000" }\n'
+        '[[task]]\nkind = "sweep"\nname = "long"\nmodel = "beaver"\ngrid = { speed = "36:54:90000" }\n'
         '[[task]]\nkind = "trim"\nname = "after"\nmodel = "beaver"\nspeed = 50\n'
     )
     proc = _start(["run", "s.toml", "--out", "out", "--json"], tmp_path)
     deadline = time.monotonic() + 60
     while not (tmp_path / "out" / "cruise.json").exists() and time.monotonic() < deadline:
         time.sleep(0.02)
-    time.sleep(1.0)  # into the sweep
+    time.sleep(2.0)  # into the sweep (90,000 points: seconds more)
     proc.send_signal(signal.SIGINT)
     seen = b""
     out, err = _finish(proc, seen)

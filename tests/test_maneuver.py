@@ -430,6 +430,38 @@ def test_mesh_refinement_reduces_the_error_and_records_history():
     )
 
 
+def test_an_interrupt_between_meshes_keeps_the_best_one_and_one_before_any_keeps_nothing():
+    from ocp.maneuvers.mesh import SolveInterrupted
+
+    def slide():
+        m = Maneuver(Brachistochrone())
+        m.add_phase("slide", duration=(0.5, 10.0), intervals=3, degree=3).initial(x=0, y=0, v=0).final(
+            x=10.0, y=5.0
+        )
+        return m.minimize_time()
+
+    def stop_at(k):
+        def callback(event):
+            if event["event"] == "mesh_iteration" and event["iteration"] == k:
+                raise KeyboardInterrupt  # after mesh k was solved, before the next one
+
+        return callback
+
+    with pytest.raises(SolveInterrupted) as info:
+        slide().solve(refine=True, tolerance=1e-9, max_refinements=4, callback=stop_at(1))
+    kept = info.value.solution
+    assert (
+        info.value.kept.startswith("mesh iteration ")
+        and "the most accurate successful mesh" in kept.refinement_note
+    )
+    assert kept.refinement_note.startswith("interrupted at mesh iteration 1; returning mesh iteration ")
+    assert len(kept.mesh_history) == 2 and kept.resimulation is not None  # judged as any answer
+    assert kept.final_time == pytest.approx(cycloid_time(10.0, 5.0), rel=1e-3)
+    with pytest.raises(KeyboardInterrupt) as info:  # no mesh solved yet: nothing to keep
+        slide().solve(refine=True, callback=lambda e: (_ for _ in ()).throw(KeyboardInterrupt()))
+    assert not isinstance(info.value, SolveInterrupted)
+
+
 # --- the solution object --------------------------------------------------------------------------
 def test_solution_interpolation_dict_and_csv(tmp_path):
     m, _ = rest_to_rest(intervals=4, degree=4)

@@ -462,7 +462,7 @@ def test_an_interrupt_writes_the_report_of_what_was_kept_and_nothing_half_writte
 kind = "sweep"
 name = "long"
 model = "beaver"
-grid = { speed = "35:55:100", altitude = "0:1500:100" }
+grid = { speed = "35:55:300", altitude = "0:1500:300" }
 """
     )
     (tmp_path / "r.html").write_text("<html>an earlier report</html>")
@@ -476,7 +476,7 @@ grid = { speed = "35:55:100", altitude = "0:1500:100" }
             if "[2/2]" in line:
                 break
             assert time.monotonic() < deadline
-        time.sleep(0.5)
+        time.sleep(2.0)  # into the sweep (90,000 points: seconds more)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:

@@ -175,6 +175,21 @@ class SolveInterrupted(interrupts.Interrupted):
         self.kept = kept  # which mesh it is, in words
 
 
+def unverified(solution, exc: BaseException) -> BaseException:
+    """What to raise for ``exc`` met while ``solution`` (a finished solve) was being checked: a
+    SolveInterrupted keeping it, marked not verified (failed), when ``exc`` is an interrupt;
+    else ``exc`` itself."""
+    if not interrupts.is_interrupt(exc):
+        return exc
+    signum = interrupts.signal_of(exc)
+    interrupts.clear()
+    solution.success = False
+    solution.message = "interrupted while its re-simulation checked it: the solution is not verified"
+    return SolveInterrupted(
+        solution, signum, "the last mesh's solution, not verified (its check was interrupted)"
+    )
+
+
 def refine_loop(
     solve: Callable,
     meshes: dict[str, Mesh],
@@ -194,94 +209,94 @@ def refine_loop(
     best, note = None, None
     min_degree = {name: min(m.degrees) for name, m in meshes.items()}
     iteration = 0
-    while True:
-        start = time.perf_counter()
-        try:
+    try:  # an interrupt anywhere in the loop keeps the best mesh so far
+        while True:
+            start = time.perf_counter()
             solution = solve(meshes, guess)
-        except KeyboardInterrupt as exc:
-            if best is None:
-                raise
-            signum = interrupts.signal_of(exc)
-            interrupts.clear()  # handled here: the solution below is what it keeps
-            kept = (
-                f"mesh iteration {best[2]}, the most accurate successful mesh (error estimate {best[1]:.3g})"
-            )
-            note = f"interrupted during mesh iteration {iteration}; returning {kept}"
-            raise SolveInterrupted(_finished(best[0], history, note, settings), signum, kept) from None
-        errors = {ph.name: estimate_errors(ph) for ph in solution.phases}
-        max_error = max(float(np.max(e)) for e in errors.values())
-        entry = {
-            "iteration": iteration,
-            "intervals": sum(m.intervals for m in meshes.values()),
-            "nodes": sum(meshes[n].nodes(transcriptions[n]) for n in meshes),
-            "max_degree": max(max(m.degrees) for m in meshes.values()),
-            "max_error": max_error,
-            "phases": {
-                n: {
-                    "intervals": meshes[n].intervals,
-                    "degrees": list(meshes[n].degrees),
-                    "max_error": float(np.max(errors[n])),
-                }
-                for n in meshes
-            },
-            "objective": solution.objective,
-            "status": solution.status,
-            "iterations": solution.iterations,
-            "solve_time_s": solution.solve_time_s,
-            "wall_time_s": time.perf_counter() - start,
-        }
-        history.append(entry)
-        log.info("mesh iteration %d: %d intervals, max error %.3g", iteration, entry["intervals"], max_error)
-        if callback is not None:
-            limits = {
-                "tolerance": None if settings is None else settings.tolerance,
-                "refinements_left": 0 if settings is None else settings.max_iterations - iteration,
+            errors = {ph.name: estimate_errors(ph) for ph in solution.phases}
+            max_error = max(float(np.max(e)) for e in errors.values())
+            entry = {
+                "iteration": iteration,
+                "intervals": sum(m.intervals for m in meshes.values()),
+                "nodes": sum(meshes[n].nodes(transcriptions[n]) for n in meshes),
+                "max_degree": max(max(m.degrees) for m in meshes.values()),
+                "max_error": max_error,
+                "phases": {
+                    n: {
+                        "intervals": meshes[n].intervals,
+                        "degrees": list(meshes[n].degrees),
+                        "max_error": float(np.max(errors[n])),
+                    }
+                    for n in meshes
+                },
+                "objective": solution.objective,
+                "status": solution.status,
+                "iterations": solution.iterations,
+                "solve_time_s": solution.solve_time_s,
+                "wall_time_s": time.perf_counter() - start,
             }
-            callback({"event": "mesh_iteration", **entry, **limits})
-        for ph in solution.phases:
-            ph.interval_errors = errors[ph.name]
-        solution.mesh_history = list(history)
-        solution.mesh_converged = bool(settings is not None and max_error <= settings.tolerance)
-        if solution.success and (best is None or _better(solution, max_error, best)):
-            best = (solution, max_error, iteration)
-        converged = settings is None or max_error <= settings.tolerance
-        late = deadline is not None and time.perf_counter() > deadline
-        if not solution.success or (late and not converged):
-            note = _fallback_note(solution, iteration, best, late)
-            break
-        if converged or settings is None or iteration >= settings.max_iterations:
-            break
-        refined = {
-            name: refine_mesh(
-                mesh,
-                errors[name],
-                settings.tolerance,
-                transcriptions[name],
-                min_degree=min_degree[name],
-                max_degree=settings.max_degree,
-                max_intervals=settings.max_intervals,
+            history.append(entry)
+            log.info(
+                "mesh iteration %d: %d intervals, max error %.3g", iteration, entry["intervals"], max_error
             )
-            for name, mesh in meshes.items()
-        }
-        if all(m is None for m in refined.values()):
-            break
-        next_meshes = {name: (refined[name] or mesh) for name, mesh in meshes.items()}
-        if deadline is not None:
-            # a mesh's build and solve grow at least linearly with its nodes: do not start one that
-            # cannot finish within the budget (IPOPT's own wall-time limit cannot stop the build)
-            nodes = sum(next_meshes[n].nodes(transcriptions[n]) for n in next_meshes)
-            expected = entry["wall_time_s"] * nodes / max(entry["nodes"], 1)
-            if time.perf_counter() + expected > deadline:
-                note = (
-                    f"refinement stopped before mesh iteration {iteration + 1} ({nodes} nodes, about "
-                    f"{expected:.0f} s by the last mesh's time) would pass the time budget (max_time); "
-                    f"returning mesh iteration {best[2]}, the most accurate successful mesh "
-                    f"(error estimate {best[1]:.3g})"
-                )
+            if callback is not None:
+                limits = {
+                    "tolerance": None if settings is None else settings.tolerance,
+                    "refinements_left": 0 if settings is None else settings.max_iterations - iteration,
+                }
+                callback({"event": "mesh_iteration", **entry, **limits})
+            for ph in solution.phases:
+                ph.interval_errors = errors[ph.name]
+            solution.mesh_history = list(history)
+            solution.mesh_converged = bool(settings is not None and max_error <= settings.tolerance)
+            if solution.success and (best is None or _better(solution, max_error, best)):
+                best = (solution, max_error, iteration)
+            converged = settings is None or max_error <= settings.tolerance
+            late = deadline is not None and time.perf_counter() > deadline
+            if not solution.success or (late and not converged):
+                note = _fallback_note(solution, iteration, best, late)
                 break
-        meshes = next_meshes
-        guess = solution
-        iteration += 1
+            if converged or settings is None or iteration >= settings.max_iterations:
+                break
+            refined = {
+                name: refine_mesh(
+                    mesh,
+                    errors[name],
+                    settings.tolerance,
+                    transcriptions[name],
+                    min_degree=min_degree[name],
+                    max_degree=settings.max_degree,
+                    max_intervals=settings.max_intervals,
+                )
+                for name, mesh in meshes.items()
+            }
+            if all(m is None for m in refined.values()):
+                break
+            next_meshes = {name: (refined[name] or mesh) for name, mesh in meshes.items()}
+            if deadline is not None:
+                # a mesh's build and solve grow at least linearly with its nodes: do not start one that
+                # cannot finish within the budget (IPOPT's own wall-time limit cannot stop the build)
+                nodes = sum(next_meshes[n].nodes(transcriptions[n]) for n in next_meshes)
+                expected = entry["wall_time_s"] * nodes / max(entry["nodes"], 1)
+                if time.perf_counter() + expected > deadline:
+                    note = (
+                        f"refinement stopped before mesh iteration {iteration + 1} ({nodes} nodes, about "
+                        f"{expected:.0f} s by the last mesh's time) would pass the time budget (max_time); "
+                        f"returning mesh iteration {best[2]}, the most accurate successful mesh "
+                        f"(error estimate {best[1]:.3g})"
+                    )
+                    break
+            meshes = next_meshes
+            guess = solution
+            iteration += 1
+    except BaseException as exc:
+        if best is None or not interrupts.is_interrupt(exc):
+            raise
+        signum = interrupts.signal_of(exc)
+        interrupts.clear()  # handled here: the solution below is what it keeps
+        kept = f"mesh iteration {best[2]}, the most accurate successful mesh (error estimate {best[1]:.3g})"
+        note = f"interrupted at mesh iteration {iteration}; returning {kept}"
+        raise SolveInterrupted(_finished(best[0], history, note, settings), signum, kept) from None
     if note is not None and best is not None and best[0] is not solution:
         solution = best[0]
     return _finished(solution, history, note, settings)

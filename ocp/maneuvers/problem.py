@@ -46,7 +46,7 @@ from ocp.core.limits import MAX_INTERVALS_PER_PHASE
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.maneuvers.accuracy import RESIMULATION_TOLERANCE
-from ocp.maneuvers.mesh import Mesh, RefinementSettings, SolveInterrupted
+from ocp.maneuvers.mesh import Mesh, RefinementSettings, SolveInterrupted, unverified
 from ocp.maneuvers.options import _integer, check_solve_options
 from ocp.maneuvers.phase import Expression, Phase, _number, as_range
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT
@@ -316,7 +316,8 @@ class Maneuver:
         max_time : float, optional
             wall-clock budget (s) of the whole solve with refinement; when a mesh exceeds it or
             fails, the most accurate successful mesh so far is returned, and says so (a Ctrl-C
-            then raises :class:`~ocp.maneuvers.mesh.SolveInterrupted` with it as ``.solution``)
+            raises :class:`~ocp.maneuvers.mesh.SolveInterrupted` with it as ``.solution``, once a
+            mesh has been solved; a KeyboardInterrupt before)
         continuation : bool, default True
             when the first solve from the automatic guess fails, solve easier problems first (a
             coarse mesh, then relaxed final conditions) and start from their answer
@@ -379,16 +380,21 @@ class Maneuver:
                 notify.verifying(resimulate)
                 return notify.done(judge(solution, accuracy, resimulate, on_failure))
         guess = guess if warm_start is None else warm_start
-        with notify.solving():
+        # recording: a Ctrl-C that IPOPT swallows is raised again, also for a caller of the API
+        with interrupts.recording(), notify.solving():
             try:
-                solution = refine_loop(solve_mesh, meshes, kinds, settings, guess, notify, deadline)
+                try:
+                    solution = refine_loop(solve_mesh, meshes, kinds, settings, guess, notify, deadline)
+                except (
+                    SolveInterrupted
+                ) as stopped:  # its best mesh judged as any answer (a second signal stops it)
+                    with interrupts.deferred(second_passes=True):
+                        judge(stopped.solution, accuracy, resimulate, "return")
+                    raise
                 notify.verifying(resimulate)
-                return notify.done(judge(solution, accuracy, resimulate, on_failure))
-            except (
-                SolveInterrupted
-            ) as stopped:  # its best mesh judged as any answer (a second signal stops it)
-                with interrupts.deferred(second_passes=True):
-                    judge(stopped.solution, accuracy, resimulate, "return")
-                raise
+                try:
+                    return notify.done(judge(solution, accuracy, resimulate, on_failure))
+                except BaseException as exc:  # the check cut short: the answer kept, not verified
+                    raise unverified(solution, exc) from None
             finally:  # compile what the solve ran without, for the next one (not beside its meshes or its check)
                 compiled_nodes.start_pending()
