@@ -666,6 +666,23 @@ def test_an_interrupted_refinement_keeps_its_best_mesh(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["out.csv"], "no temporary file left"
 
 
+def test_an_interrupt_in_the_second_solve_task_prints_the_first(tmp_path):
+    text = (Path(__file__).resolve().parents[1] / "scenarios" / "beaver_turn_entry.toml").read_text()
+    task = text[text.index("[[task]]") :]
+    named = 'name = "beaver_turn_entry"'
+    (tmp_path / "two.toml").write_text(
+        task.replace(named, 'name = "a"') + "\n" + task.replace(named, 'name = "b"')
+    )
+    proc = _start(["solve", "two.toml", "--json"], tmp_path)
+    seen = _wait_for(proc, b"b: mesh 0")  # the first task done, the second one started
+    proc.send_signal(signal.SIGTERM)
+    out, err = _finish(proc, seen)
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "ocp: interrupted; kept the 1 of 2 tasks finished"
+    results = parse_json(out.decode())
+    assert isinstance(results, list) and len(results) == 1 and results[0]["success"] is True
+
+
 def test_an_interrupted_scenario_prints_the_tasks_it_kept(tmp_path, monkeypatch):
     monkeypatch.setenv("OCP_COMPILED_TRIM", "0")  # the sweep's points at once, seconds of them
     (tmp_path / "s.toml").write_text(

@@ -107,6 +107,12 @@ def run(args) -> int:
                 _, solution, _ = solve_task(task, progress)
             except SolveInterrupted as exc:  # during a refinement: its best mesh is kept
                 solution, stopped = exc.solution, exc
+            except KeyboardInterrupt as exc:  # nothing of this task to keep: the ones before it
+                if not results:
+                    raise
+                interrupts.clear()
+                stopped = _Stopped(f"the {len(results)} of {len(tasks)} tasks finished", exc)
+                break
             status = max(
                 status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver")
             )
@@ -128,9 +134,17 @@ def run(args) -> int:
                 break
     with interrupts.deferred(second_passes=True):
         if args.json:
-            print_json(results[0] if len(results) == 1 else results)
+            print_json(results[0] if len(tasks) == 1 else results)
     if stopped is not None:
         files = f" ({', '.join(written)})" if written else ""
         sys.stderr.write(f"ocp: interrupted; kept {stopped.kept}{files}\n")
         return 130  # as for any interrupt
     return status
+
+
+class _Stopped:
+    """An interrupt between tasks, as the message needs it (what was kept, in words)."""
+
+    def __init__(self, kept: str, exc: BaseException):
+        self.kept = kept
+        self.exc = exc

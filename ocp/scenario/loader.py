@@ -252,8 +252,11 @@ def _interrupted(data: dict, results: list, report: Path | None, progress, k: in
 
     signum = interrupts.signal_of(exc)
     interrupts.clear()
-    kept = [*results, exc.result] if isinstance(exc, TaskInterrupted) else list(results)
     tasks = data["task"]
+    kept = list(results)
+    if isinstance(exc, TaskInterrupted):
+        exc.result.units = exc.result.units or variable_units(tasks[k])
+        kept.append(exc.result)
     if report is not None:
         name, kind = task_name(tasks[k], k), tasks[k]["kind"]
         error = None if isinstance(exc, TaskInterrupted) else (name, kind, "interrupted before it finished")

@@ -198,5 +198,6 @@ def run_solve_task(task: dict, out: Path, name: str) -> TaskResult:
     if stopped is not None:
         kept = getattr(stopped, "kept", "the solution; its figures not drawn")
         result.summary += f"\n    interrupted: kept {kept}"
+        result.success = False  # an interrupted task, as an interrupted sweep is
         raise TaskInterrupted(result, stopped.signum)
     return result
