@@ -100,18 +100,19 @@ def run(args) -> int:
     with shared_models():  # each model built once, for the checks and the solves
         for name, task in tasks:  # every task checked before the first is solved
             check_solve_task(task, name)
-        results, status, stopped, written = [], 0, None, []
+        results, status, written = [], 0, []
+        kept = None  # after an interrupt: what was kept, in words
         for name, task in tasks:
             progress = None if args.quiet else SolveProgress(prefix=f"{name}: " if len(tasks) > 1 else "")
             try:
                 _, solution, _ = solve_task(task, progress)
             except SolveInterrupted as exc:  # during a refinement: its best mesh is kept
-                solution, stopped = exc.solution, exc
-            except KeyboardInterrupt as exc:  # nothing of this task to keep: the ones before it
+                solution, kept = exc.solution, exc.kept
+            except KeyboardInterrupt:  # nothing of this task to keep: the ones before it
                 if not results:
                     raise
                 interrupts.clear()
-                stopped = _Stopped(f"the {len(results)} of {len(tasks)} tasks finished", exc)
+                kept = f"the {len(results)} of {len(tasks)} tasks finished"
                 break
             status = max(
                 status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver")
@@ -126,25 +127,17 @@ def run(args) -> int:
                         else csv_path.with_name(f"{csv_path.stem}_{name}{csv_path.suffix}")
                     )
                     written.append(write_solution_csv(solution, target))
-                if plot_dir and stopped is None:  # figures take seconds: not after an interrupt
+                if plot_dir and kept is None:  # figures take seconds: not after an interrupt
                     write_solution_plots(solution, plot_dir, name)
                 if not args.json:
                     print_text(solution.report())
-            if stopped is not None:
+            if kept is not None:
                 break
     with interrupts.deferred(second_passes=True):
         if args.json:
             print_json(results[0] if len(tasks) == 1 else results)
-    if stopped is not None:
+    if kept is not None:
         files = f" ({', '.join(written)})" if written else ""
-        sys.stderr.write(f"ocp: interrupted; kept {stopped.kept}{files}\n")
+        sys.stderr.write(f"ocp: interrupted; kept {kept}{files}\n")
         return 130  # as for any interrupt
     return status
-
-
-class _Stopped:
-    """An interrupt between tasks, as the message needs it (what was kept, in words)."""
-
-    def __init__(self, kept: str, exc: BaseException):
-        self.kept = kept
-        self.exc = exc

@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from ocp.core.errors import InputError, ModelError, UnknownNameError, shorten
+from ocp.core.units import limits_text, quantity_text
 
 
 class SchemaError(ModelError):
@@ -378,8 +379,6 @@ def check_within_limits(schema, values, what: str, command: str) -> None:
     vector) inside its variable's limits (a state the equations do not admit, such as a negative
     airspeed, or a control past its travel); InputError ``"<command>: <what> <name> = <value> is
     outside its limits [...]"`` naming the first that is not (NaN included)."""
-    from ocp.core.units import limits_text, quantity_text
-
     values = np.asarray(values, dtype=float)
     values = values.reshape(-1, 1) if values.ndim == 1 else values
     lower, upper = schema.lower[:, None], schema.upper[:, None]
