@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import concurrent.futures
 import csv
+import errno
+import io
 import json
 import math
 import os
@@ -35,6 +37,7 @@ import numpy as np
 import pytest
 
 import ocp
+import ocp.cli
 from ocp.core.errors import CodegenError, InputError, OcpError, ScenarioError, UnknownNameError
 
 TIMEOUT_S = 120  # a hang fails the case; no case comes near it
@@ -738,15 +741,17 @@ def test_output_into_a_closed_pipe_exits_quietly(tmp_path):
     assert producer.returncode == 141 and err == ""
 
 
-@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")
-def test_output_onto_a_full_disk_is_one_line(tmp_path):
-    with open("/dev/full", "w") as full:
-        done = subprocess.run(
-            [sys.executable, "-m", "ocp", "trim", "beaver", "--speed", "45", "--json"],
-            cwd=tmp_path, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120,
-        )  # fmt: skip
-    assert done.returncode == 2
-    assert done.stderr == "ocp: error: cannot write to standard output: No space left on device\n"
+def test_output_onto_a_full_disk_is_one_line(monkeypatch, capsys):
+    class FullDisk(io.StringIO):  # what writing to a full disk (/dev/full) raises
+        def write(self, text):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(sys, "stdout", FullDisk())
+    assert ocp.cli.main(["trim", "beaver", "--speed", "45", "--json"]) == 2
+    assert (
+        capsys.readouterr().err
+        == f"ocp: error: cannot write to standard output: {os.strerror(errno.ENOSPC)}\n"
+    )
 
 
 def test_sigterm_during_codegen_leaves_no_staging_folder(tmp_path):
