@@ -65,11 +65,13 @@ from ocp.ccode.compiled import (
     load_compiled,
     max_scaled_error,
 )
+from ocp.ccode.example_program import example_main, example_makefile
 from ocp.ccode.functions import FILE_ORDER, build_functions, own_files, reference_functions, write_sources
+from ocp.ccode.identifiers import c_identifier
 from ocp.ccode.manifest import manifest_dict
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.staging import Staging, check_out_dir, write_text
-from ocp.ccode.text import c_identifier, example_main, example_makefile, macro_names, names_header
+from ocp.ccode.text import macro_names, names_header
 from ocp.core.errors import InputError
 from ocp.core.files import json_text
 from ocp.core.limits import check_time_grid

@@ -152,7 +152,7 @@ def _trim_point(args, model, params):
 
 
 def _write_fmu(args, model, dt, point, state, controls, params) -> int:
-    from ocp.ccode.text import c_identifier
+    from ocp.ccode.identifiers import c_identifier
     from ocp.fmu.export import export_fmu
 
     out = args.out if args.out is not None else f"{c_identifier(model.label).lower()}.fmu"

@@ -26,8 +26,8 @@ from pathlib import Path
 
 from ocp.ccode.compiled import check_library, find_compiler, run_compiler
 from ocp.ccode.functions import build_functions, reference_functions, write_sources
+from ocp.ccode.identifiers import c_identifier
 from ocp.ccode.operating_point import operating_point
-from ocp.ccode.text import c_identifier
 from ocp.core.errors import CodegenError, InputError, shorten
 from ocp.core.files import atomic_path, check_writable
 from ocp.core.limits import check_time_grid
