@@ -25,7 +25,8 @@ from ocp.maneuvers.guess import duration_guess, phase_guess
 from ocp.maneuvers.iterations import IterationMonitor
 from ocp.maneuvers.node_derivatives import NodeBlock, NodeDerivatives
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT, rate_penalty
-from ocp.maneuvers.solution import ManeuverSolution, PhaseTrajectory
+from ocp.maneuvers.solution import ManeuverSolution
+from ocp.maneuvers.trajectory import PhaseTrajectory
 
 #: IPOPT options of a warm start: begin at the given primal and dual values, barely pushed inside
 #: their bounds, with a small barrier parameter (the start is already near the optimum)
