@@ -326,3 +326,30 @@ def test_the_fingerprint_follows_the_model_class_source(tmp_path):
     first = digest(text, "user_f16_a")
     assert digest(text, "user_f16_b") == first
     assert digest(text + "# a changed line\n", "user_f16_c") != first
+
+
+def test_a_compiled_block_never_returns_an_inverted_steady_state(compiled_on, monkeypatch):
+    """A trim condition never asks for inverted flight: a block's converged point banked past 90 deg
+    (here the first point's bank turned to 150 deg, residuals left as solved) is handed to the
+    Python path, which finds the upright trim; the other points stay compiled."""
+    from ocp.steady import compiled_batch
+
+    model = ocp.load_model("beaver")
+    phi = model.states.index("phi")
+    real = compiled_batch._judged
+    judged = []
+
+    def with_the_first_point_inverted(model, kind, fast, conditions, setups, Z, *rest):
+        Z = Z.copy()
+        Z[phi, 0] = math.radians(150.0)
+        points = real(model, kind, fast, conditions, setups, Z, *rest)
+        judged.append(points)
+        return points
+
+    monkeypatch.setattr(compiled_batch, "_judged", with_the_first_point_inverted)
+    result = ocp.sweep(model, grid={"speed": [44.0, 45.0, 46.0]})
+    assert len(judged) == 1
+    assert judged[0][0] is None and all(p is not None and p.compiled for p in judged[0][1:])
+    first = result.points[0]
+    assert first.success and not first.compiled and abs(first.state["phi"]) < math.pi / 2
+    assert all(p.success and p.compiled for p in result.points[1:])
