@@ -231,8 +231,10 @@ def codegen(
     check_time_grid(duration, dt, "duration", "dt")  # the example program's steps
     model.parameter_array(parameters)  # names and ranges, before anything else
     c_name = c_identifier(model.label).lower()
-    if not isinstance(out_dir, str | os.PathLike) or not str(out_dir):
+    if not isinstance(out_dir, str | os.PathLike):
         raise InputError(f"out_dir must be a folder path, got {type(out_dir).__name__}")
+    if not str(out_dir).strip():
+        raise InputError("the output folder (--out, out_dir) is empty; give a folder such as 'f16_c'")
     out_dir = Path(out_dir)
     check_out_dir(out_dir, force)
     compiler = find_compiler() if compile else None

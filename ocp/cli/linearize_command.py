@@ -37,7 +37,9 @@ def run(args) -> int:
     outputs = [name for item in (args.outputs or []) for name in item.split(",") if name]
     model.outputs.check_names(outputs)
     check_class_and_category(args.aircraft_class, args.category)
-    if args.plot:
+    if args.plot is not None:
+        if not args.plot.strip():
+            raise InputError("--plot: the folder name is empty; give a folder, e.g. --plot figures")
         folder = Path(args.plot)
         if folder.exists() and not folder.is_dir():
             raise InputError(f"--plot '{shorten(str(folder))}' is a file; give a folder")
@@ -50,7 +52,7 @@ def run(args) -> int:
         return 1
     result = analyse(model, point, outputs, args.aircraft_class, args.category)
     data = result.to_dict()
-    if args.plot:
+    if args.plot is not None:
         from ocp.linear.plots import write_plots
 
         data["plots"] = write_plots(result.linear, result.modes, args.plot, stem=f"{model.name}_linear")

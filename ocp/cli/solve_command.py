@@ -78,7 +78,9 @@ def run(args) -> int:
         if not (0 < max_time < float("inf")):
             raise InputError(f"--max-time must be a positive duration, got '{args.max_time}'")
     csv_path = writable_path(args.csv, "--csv")
-    plot_dir = Path(args.plot) if args.plot else None
+    if args.plot is not None and not args.plot.strip():
+        raise InputError("--plot: the folder name is empty; give a folder, e.g. --plot figures")
+    plot_dir = Path(args.plot) if args.plot is not None else None
     if plot_dir is not None:
         try:
             plot_dir.mkdir(parents=True, exist_ok=True)
