@@ -223,7 +223,31 @@ def finish_figure(fig, title: str | None = None, bottom: float = 0.0) -> None:
         text.set_in_layout(False)  # its room is reserved here, exactly
         height = text.get_window_extent(fig.canvas.get_renderer()).height
         top = 1.0 - (height + 0.012 * fig.bbox.height) / fig.bbox.height - 0.005
-    fig.tight_layout(rect=(0.0, bottom, 1.0, top))
+    _tight_layout_in(fig, bottom, top)
+
+
+def _tight_layout_in(fig, bottom: float, top: float) -> None:
+    """``fig.tight_layout(rect=(0, bottom, 1, top))`` in one pass instead of matplotlib's two (the
+    second measures every label again, a third of a second on a figure of 18 panels): the layout of
+    the whole figure, then its margins moved in by the bands, the gaps between the panels kept the
+    same in inches. A figure whose panels are not on one grid takes matplotlib's own path."""
+    grids = {spec.get_gridspec() for ax in fig.axes if ax.get_in_layout() and (spec := ax.get_subplotspec())}
+    if len(grids) != 1:
+        fig.tight_layout(rect=(0.0, bottom, 1.0, top))
+        return
+    fig.tight_layout()
+    if bottom == 0.0 and top == 1.0:
+        return
+    rows = next(iter(grids)).nrows
+    sp = fig.subplotpars
+    height = (sp.top - sp.bottom) / (rows + (rows - 1) * sp.hspace)  # of one panel, figure fraction
+    gap = sp.hspace * height
+    new_top, new_bottom = top - (1.0 - sp.top), bottom + sp.bottom
+    new_height = (new_top - new_bottom - (rows - 1) * gap) / rows
+    if new_height <= 0:  # no room left for the panels: matplotlib says so its own way
+        fig.tight_layout(rect=(0.0, bottom, 1.0, top))
+        return
+    fig.subplots_adjust(bottom=new_bottom, top=new_top, hspace=gap / new_height if rows > 1 else sp.hspace)
 
 
 # --- time series of a simulation ---------------------------------------------------------------------
