@@ -294,7 +294,10 @@ def test_failed_export_writes_nothing_and_keeps_the_old_fmu(tmp_path, monkeypatc
         ({"fmi_version": 4}, "fmi_version must be 2 or 3"),
         ({"kind": "hybrid"}, "kind must be one of"),
         ({"dt": 0.0}, "dt"),
-        ({"controls": {"elevator": 1.0}}, "outside its range"),
+        (
+            {"controls": {"elevator": 1.0}},
+            r"FMU export: start value of control elevator = 1 rad \(57.3 deg\) is outside its limits",
+        ),
         ({"state": {"V": float("nan")}}, "V"),
     ],
 )

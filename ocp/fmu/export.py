@@ -10,7 +10,6 @@ its FMI functions) there, and the ``.fmu`` appears under its name only when all 
 from __future__ import annotations
 
 import hashlib
-import math
 import os
 import platform
 import shlex
@@ -33,6 +32,7 @@ from ocp.core.files import atomic_path, check_writable
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.core.variables import check_within_limits
 from ocp.fmu.csource import CORE_FILES, INTERFACE_FILES, build_description, model_header, template
 from ocp.fmu.description import fmu_variables, model_description
 
@@ -219,14 +219,9 @@ def _start_values(model: Model, trim, state, controls, parameters):
                 source += ", with the given state and controls"
         if trim is not None and trim is not True and not parameters:
             parameters = getattr(trim, "parameters", None)
-    p0 = model.parameter_array(parameters)
-    for schema, values in ((model.states, x0), (model.controls, u0), (model.parameters, p0)):
-        for v, value in zip(schema.variables, values, strict=True):
-            if not (math.isfinite(value) and v.lower <= value <= v.upper):
-                raise InputError(
-                    f"start value of {schema.kind} '{v.name}' = {value:g} {v.unit} is outside its range "
-                    f"[{v.lower:g}, {v.upper:g}]"
-                )
+    p0 = model.parameter_array(parameters)  # names and ranges checked
+    check_within_limits(model.states, x0, "start value of state", "FMU export")
+    check_within_limits(model.controls, u0, "start value of control", "FMU export")
     start = {
         "source": source,
         "state": model.states.to_dict(x0),
