@@ -99,3 +99,24 @@ def test_help_before_a_command_lists_every_command(capsys, args):
         name in out
         for name in ("models", "simulate", "trim", "linearize", "sweep", "solve", "codegen", "run")
     )
+
+
+@pytest.mark.parametrize("json_flag", [(), ("--json",)], ids=["text", "json"])
+def test_a_failed_trim_says_why_on_stderr_in_one_line(capsys, json_flag):
+    """Stdout keeps the failed point (its report, or its JSON); stderr has the diagnosis, so that
+    a script reading stdout into a file still sees why."""
+    status, out, err = run_cli(capsys, "trim", "f16", "--speed", "30", *json_flag)
+    assert status == 1
+    assert err.count("\n") == 1 and err.startswith("ocp: cannot trim f16 at speed = 30 m/s")
+    assert "elevator at its upper limit" in err
+    if json_flag:
+        assert json.loads(out)["success"] is False
+    else:
+        assert "FAILED" in out
+
+
+def test_a_failed_maneuver_says_why_on_stderr(capsys):
+    status, out, err = run_cli(capsys, "solve", "beaver_turn_entry", "--intervals", "2", "--quiet", "--json")
+    assert status == 1 and json.loads(out)["success"] is False
+    assert err.startswith("ocp: beaver_turn_entry: inaccurate: the re-simulation deviates")
+    assert err.count("\n") == 1

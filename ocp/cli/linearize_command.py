@@ -49,7 +49,7 @@ def run(args) -> int:
         if exc.trim_point is None or args.json is False:
             raise
         print_json({"success": False, "within_envelope": None, "trim": exc.trim_point.to_dict()})
-        return 1
+        return exit_status(False, False, args.strict, "trim", str(exc))
     result = analyse(model, point, outputs, args.aircraft_class, args.category)
     data = result.to_dict()
     if args.plot is not None:
@@ -60,4 +60,5 @@ def run(args) -> int:
         print_json(data)
     else:
         print_text(result.report(), *(f"wrote {f}" for f in data.get("plots", [])))
-    return exit_status(result.success, result.within_envelope, args.strict, "trim it linearizes about")
+    failure = "the linear model has entries that are not finite" if point.success else point.message
+    return exit_status(result.success, result.within_envelope, args.strict, "linearization", failure)

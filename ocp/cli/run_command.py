@@ -57,7 +57,9 @@ def run(args) -> int:
         return 130  # as for any interrupt
     success = all(r.success for r in results)
     within = all(r.within_envelope for r in results)
-    return exit_status(success, within, args.strict, "result of a task")
+    failed = [r.name for r in results if not r.success]
+    failure = f"{len(failed)} of {len(results)} tasks failed: {', '.join(failed)}" if failed else ""
+    return exit_status(success, within, args.strict, "result of a task", failure)
 
 
 def _print(args, results) -> None:

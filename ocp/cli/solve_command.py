@@ -117,7 +117,14 @@ def run(args) -> int:
                 kept = f"the {len(results)} of {len(tasks)} tasks finished"
                 break
             status = max(
-                status, exit_status(solution.success, solution.within_envelope, args.strict, "maneuver")
+                status,
+                exit_status(
+                    solution.success,
+                    solution.within_envelope,
+                    args.strict,
+                    "maneuver",
+                    f"{name}: {solution.message}" if solution.message else f"{name}: the maneuver failed",
+                ),
             )
             results.append(solution.to_dict(series=False))
             # a signal now waits until this task's outputs are whole (a second one interrupts at once)

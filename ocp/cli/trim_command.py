@@ -41,4 +41,4 @@ def run(args) -> int:
         print_json(point.to_dict())
     else:
         print_text(point.report())
-    return exit_status(point.success, point.within_envelope, args.strict, "trim")
+    return exit_status(point.success, point.within_envelope, args.strict, "trim", point.message)

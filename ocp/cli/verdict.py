@@ -3,6 +3,7 @@ data envelope), 1 otherwise."""
 
 from __future__ import annotations
 
+import contextlib
 import sys
 
 
@@ -14,9 +15,16 @@ def add_strict_flag(p) -> None:
     )
 
 
-def exit_status(success: bool, within_envelope: bool, strict: bool, what: str = "result") -> int:
-    """0 or 1; with ``strict``, a successful result outside the envelope fails with a line on stderr."""
+def exit_status(
+    success: bool, within_envelope: bool, strict: bool, what: str = "result", failure: str = ""
+) -> int:
+    """0 or 1; a failed result says so on stderr in one line (``failure``: why, else that the
+    ``what`` failed), as the report on stdout does; with ``strict``, a successful result outside
+    the envelope fails with a line on stderr."""
     if not success:
+        reason = " ".join((failure or f"the {what} failed").split())
+        with contextlib.suppress(OSError, ValueError):
+            print(f"ocp: {reason}", file=sys.stderr)
         return 1
     if strict and not within_envelope:
         print(f"ocp: --strict: the {what} lies outside the model's data envelope", file=sys.stderr)
