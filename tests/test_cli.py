@@ -120,3 +120,9 @@ def test_a_failed_maneuver_says_why_on_stderr(capsys):
     assert status == 1 and json.loads(out)["success"] is False
     assert err.startswith("ocp: beaver_turn_entry: inaccurate: the re-simulation deviates")
     assert err.count("\n") == 1
+
+
+def test_a_sweep_with_points_that_did_not_trim_says_so_on_stderr(capsys):
+    status, out, err = run_cli(capsys, "sweep", "f16", "--speed", "20,150", "--quiet", "--json")
+    assert status == 1 and [p["success"] for p in json.loads(out)["results"]] == [False, True]
+    assert err == "ocp: 1 of 2 grid points did not trim (the report gives each one's reason)\n"

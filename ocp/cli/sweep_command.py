@@ -204,6 +204,10 @@ def run(args) -> int:
         sys.stderr.write(f"ocp: interrupted; {kept}" + (f" ({files})" if files else "") + "\n")
         return 130
     if result.succeeded < len(result.points):
+        failed = len(result.points) - result.succeeded
+        sys.stderr.write(
+            f"ocp: {failed} of {len(result.points)} grid points did not trim (the report gives each one's reason)\n"
+        )
         return 1
     if args.strict and result.points_outside_envelope:
         print(
