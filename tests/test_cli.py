@@ -126,3 +126,33 @@ def test_a_sweep_with_points_that_did_not_trim_says_so_on_stderr(capsys):
     status, out, err = run_cli(capsys, "sweep", "f16", "--speed", "20,150", "--quiet", "--json")
     assert status == 1 and [p["success"] for p in json.loads(out)["results"]] == [False, True]
     assert err == "ocp: 1 of 2 grid points did not trim (the report gives each one's reason)\n"
+
+
+def test_a_scenario_with_a_failed_task_names_it_on_stderr(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text(
+        '[[task]]\nkind = "trim"\nname = "slow"\nmodel = "beaver"\nspeed = "5m/s"\n'
+        '[[task]]\nkind = "trim"\nname = "cruise"\nmodel = "beaver"\nspeed = "45m/s"\n'
+    )
+    status, _, err = run_cli(capsys, "run", "s.toml", "--quiet")
+    assert status == 1
+    assert err.splitlines()[-1] == "ocp: 1 of 2 tasks failed: slow"
+
+
+@pytest.mark.parametrize("stream", ["closed", "absent"])
+def test_without_a_stderr_a_failure_still_sets_the_status_and_writes_nothing_to_stdout(
+    monkeypatch, capsys, stream
+):
+    """No stderr to write to (closed, or None as under pythonw): the status still says it, and
+    nothing goes to stdout instead."""
+    import io
+
+    from ocp.cli.verdict import exit_status
+
+    closed = io.StringIO()
+    closed.close()
+    monkeypatch.setattr(sys, "stderr", closed if stream == "closed" else None)
+    assert exit_status(False, True, False, "trim", "cannot trim") == 1
+    assert exit_status(True, False, True, "trim") == 1
+    monkeypatch.undo()
+    assert capsys.readouterr().out == ""

@@ -392,3 +392,56 @@ def test_doublet_figure_in_display_units_with_a_clear_title():
     assert fig.axes[0].get_ylabel() == "V [kt]"
     assert fig.axes[0].get_title(loc="left") == "elevator doublet 1.15 deg, 1 s each way"
     assert_title_clear(fig)
+
+
+def _panels(count: int, labels: bool = True, **grid):
+    """A figure of ``count`` panels with tick labels and axis labels of different widths."""
+    if grid:
+        fig, axes = plt.subplots(2, 2, figsize=(8, 6), gridspec_kw=grid, squeeze=False)
+    else:
+        from ocp.core.figures import panel_grid
+
+        fig, axes = panel_grid(count)
+    for k, ax in enumerate(axes.flat):
+        ax.plot([0, 1], [0, 10.0 ** (k % 4)])
+        if labels:
+            ax.set_ylabel(f"value {k} [" + "m" * (k % 3 + 1) + "]")
+            ax.set_xlabel("time [s]")
+    return fig
+
+
+@pytest.mark.parametrize(
+    "count, grid, bottom, top",
+    [(17, {}, 0.04, 0.95), (3, {}, 0.1, 0.9), (4, {}, 0.0, 1.0), (4, {"hspace": 0.6}, 0.05, 0.9)],
+    ids=["18-panels", "one-row", "no-bands", "own-spacing"],
+)
+def test_the_one_pass_layout_places_the_panels_as_matplotlibs_rect_layout(count, grid, bottom, top):
+    """Laid out inside bands (a title above, a legend below), every panel lands where
+    ``fig.tight_layout(rect=...)`` puts it, to a pixel: one pass instead of two."""
+    from ocp.core.figures import _tight_layout_in
+
+    ours, theirs = _panels(count, **grid), _panels(count, **grid)
+    with warnings.catch_warnings():
+        # a grid of its own spacing is one matplotlib warns it cannot lay out: both say so
+        warnings.simplefilter("ignore" if grid else "error")
+        _tight_layout_in(ours, bottom, top)
+        theirs.tight_layout(rect=(0.0, bottom, 1.0, top))
+    height = ours.bbox.height
+    for a, b in zip(ours.axes, theirs.axes, strict=True):
+        assert np.allclose(a.get_position().bounds, b.get_position().bounds, atol=1.0 / height)
+    plt.close(ours)
+    plt.close(theirs)
+
+
+def test_the_one_pass_layout_leaves_a_figure_without_room_as_matplotlib_does():
+    from ocp.core.figures import _tight_layout_in
+
+    ours, theirs = _panels(17), _panels(17)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _tight_layout_in(ours, 0.9, 0.95)  # the bands leave 5 % for 6 rows of panels
+        theirs.tight_layout(rect=(0.0, 0.9, 1.0, 0.95))
+    for a, b in zip(ours.axes, theirs.axes, strict=True):
+        assert np.allclose(a.get_position().bounds, b.get_position().bounds, atol=1e-9)
+    plt.close(ours)
+    plt.close(theirs)

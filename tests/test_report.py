@@ -416,7 +416,7 @@ def test_a_bad_report_path_is_one_line_before_any_task(tmp_path, where):
     (tmp_path / "folder").mkdir()
     proc = run_ocp(tmp_path, "run", "trim.toml", "--report", where)
     assert proc.returncode == 2
-    assert proc.stderr.startswith("ocp: error: report '") and len(proc.stderr.strip().splitlines()) == 1
+    assert proc.stderr.startswith("ocp: error: --report '") and len(proc.stderr.strip().splitlines()) == 1
     assert "[1/1]" not in proc.stderr and not (tmp_path / "out").exists()  # no task ran
 
 

@@ -233,8 +233,8 @@ def codegen(
     c_name = c_identifier(model.label).lower()
     if not isinstance(out_dir, str | os.PathLike):
         raise InputError(f"out_dir must be a folder path, got {type(out_dir).__name__}")
-    if not str(out_dir).strip():
-        raise InputError("the output folder (--out, out_dir) is empty; give a folder such as 'f16_c'")
+    if not os.fspath(out_dir).strip():
+        raise InputError(f"--out (out_dir): the folder name is empty; give a folder such as '{c_name}_c'")
     out_dir = Path(out_dir)
     check_out_dir(out_dir, force)
     compiler = find_compiler() if compile else None

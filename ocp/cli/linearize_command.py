@@ -46,9 +46,13 @@ def run(args) -> int:
     try:
         point = trim(model, **kwargs)
     except TrimError as exc:
-        if exc.trim_point is None or args.json is False:
+        if exc.trim_point is None:
             raise
-        print_json({"success": False, "within_envelope": None, "trim": exc.trim_point.to_dict()})
+        # nothing to linearize about: the failed trim is the result, as ocp trim prints it
+        if args.json:
+            print_json({"success": False, "within_envelope": None, "trim": exc.trim_point.to_dict()})
+        else:
+            print_text(exc.trim_point.report())
         return exit_status(False, False, args.strict, "trim", str(exc))
     result = analyse(model, point, outputs, args.aircraft_class, args.category)
     data = result.to_dict()
@@ -60,5 +64,5 @@ def run(args) -> int:
         print_json(data)
     else:
         print_text(result.report(), *(f"wrote {f}" for f in data.get("plots", [])))
-    failure = "the linear model has entries that are not finite" if point.success else point.message
-    return exit_status(result.success, result.within_envelope, args.strict, "linearization", failure)
+    return exit_status(result.success, result.within_envelope, args.strict, "trim it linearizes about",
+                       "the linear model has entries that are not finite")  # fmt: skip

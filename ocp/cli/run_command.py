@@ -7,6 +7,7 @@ import sys
 
 from ocp.cli.common import print_json, print_text, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
+from ocp.core.errors import shorten
 
 
 def add_parser(sub) -> None:
@@ -32,7 +33,7 @@ def run(args) -> int:
     from ocp.scenario.loader import run_scenario
     from ocp.scenario.values import ScenarioInterrupted
 
-    report = writable_path(args.report, "report")  # before any task runs
+    report = writable_path(args.report, "--report")  # before any task runs
     quiet = args.json or args.quiet
 
     def progress(line: str) -> None:
@@ -58,7 +59,9 @@ def run(args) -> int:
     success = all(r.success for r in results)
     within = all(r.within_envelope for r in results)
     failed = [r.name for r in results if not r.success]
-    failure = f"{len(failed)} of {len(results)} tasks failed: {', '.join(failed)}" if failed else ""
+    failure = (
+        f"{len(failed)} of {len(results)} tasks failed: {shorten(', '.join(failed), 200)}" if failed else ""
+    )
     return exit_status(success, within, args.strict, "result of a task", failure)
 
 

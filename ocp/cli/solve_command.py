@@ -116,16 +116,6 @@ def run(args) -> int:
                 interrupts.clear()
                 kept = f"the {len(results)} of {len(tasks)} tasks finished"
                 break
-            status = max(
-                status,
-                exit_status(
-                    solution.success,
-                    solution.within_envelope,
-                    args.strict,
-                    "maneuver",
-                    f"{name}: {solution.message}" if solution.message else f"{name}: the maneuver failed",
-                ),
-            )
             results.append(solution.to_dict(series=False))
             # a signal now waits until this task's outputs are whole (a second one interrupts at once)
             with interrupts.deferred(second_passes=True):
@@ -141,7 +131,13 @@ def run(args) -> int:
                 if not args.json:
                     print_text(solution.report())
             if kept is not None:
-                break
+                break  # exits 130, with the line that says what was kept
+            # after its report: a failed task's reason, one line on stderr
+            why = f"{name}: {solution.message or 'the maneuver failed'}"
+            status = max(
+                status,
+                exit_status(solution.success, solution.within_envelope, args.strict, f"maneuver {name}", why),
+            )
     with interrupts.deferred(second_passes=True):
         if args.json:
             print_json(results[0] if len(tasks) == 1 else results)

@@ -15,7 +15,7 @@ import time
 
 from ocp.cli.common import checked_plot_path, print_json, print_text, writable_path
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
-from ocp.cli.verdict import add_strict_flag
+from ocp.cli.verdict import add_strict_flag, say
 from ocp.core import interrupts
 from ocp.core.errors import InputError, shorten
 
@@ -205,14 +205,11 @@ def run(args) -> int:
         return 130
     if result.succeeded < len(result.points):
         failed = len(result.points) - result.succeeded
-        sys.stderr.write(
-            f"ocp: {failed} of {len(result.points)} grid points did not trim (the report gives each one's reason)\n"
+        say(
+            f"ocp: {failed} of {len(result.points)} grid points did not trim (the report gives each one's reason)"
         )
         return 1
     if args.strict and result.points_outside_envelope:
-        print(
-            f"ocp: --strict: {result.points_outside_envelope} points lie outside the model's data envelope",
-            file=sys.stderr,
-        )
+        say(f"ocp: --strict: {result.points_outside_envelope} points lie outside the model's data envelope")
         return 1
     return 0

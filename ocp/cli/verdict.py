@@ -22,11 +22,20 @@ def exit_status(
     ``what`` failed), as the report on stdout does; with ``strict``, a successful result outside
     the envelope fails with a line on stderr."""
     if not success:
-        reason = " ".join((failure or f"the {what} failed").split())
-        with contextlib.suppress(OSError, ValueError):
-            print(f"ocp: {reason}", file=sys.stderr)
+        say(f"ocp: {failure or f'the {what} failed'}")
         return 1
     if strict and not within_envelope:
-        print(f"ocp: --strict: the {what} lies outside the model's data envelope", file=sys.stderr)
+        say(f"ocp: --strict: the {what} lies outside the model's data envelope")
         return 1
     return 0
+
+
+def say(line: str) -> None:
+    """``line`` (made one line) on stderr; nothing when stderr is closed or absent (the exit
+    status still tells)."""
+    stream = sys.stderr
+    if stream is None:
+        return
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        stream.write(" ".join(line.split()) + "\n")
+        stream.flush()

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -230,24 +231,32 @@ def _tight_layout_in(fig, bottom: float, top: float) -> None:
     """``fig.tight_layout(rect=(0, bottom, 1, top))`` in one pass instead of matplotlib's two (the
     second measures every label again, a third of a second on a figure of 18 panels): the layout of
     the whole figure, then its margins moved in by the bands, the gaps between the panels kept the
-    same in inches. A figure whose panels are not on one grid takes matplotlib's own path."""
-    grids = {spec.get_gridspec() for ax in fig.axes if ax.get_in_layout() and (spec := ax.get_subplotspec())}
-    if len(grids) != 1:
-        fig.tight_layout(rect=(0.0, bottom, 1.0, top))
+    same in inches. A figure whose panels are not on one grid of the figure's own parameters, or
+    whose first pass warns (no room), takes matplotlib's own path from where it started."""
+    rect = (0.0, bottom, 1.0, top)
+    specs = [ax.get_subplotspec() for ax in fig.axes]
+    grids = {spec.get_topmost_subplotspec().get_gridspec() for spec in specs if spec is not None}
+    if None in specs or len(grids) != 1 or next(iter(grids)).locally_modified_subplot_params():
+        fig.tight_layout(rect=rect)
         return
-    fig.tight_layout()
-    if bottom == 0.0 and top == 1.0:
-        return
+    before = {k: getattr(fig.subplotpars, k) for k in ("left", "right", "bottom", "top", "wspace", "hspace")}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fig.tight_layout()
     rows = next(iter(grids)).nrows
     sp = fig.subplotpars
     height = (sp.top - sp.bottom) / (rows + (rows - 1) * sp.hspace)  # of one panel, figure fraction
     gap = sp.hspace * height
     new_top, new_bottom = top - (1.0 - sp.top), bottom + sp.bottom
     new_height = (new_top - new_bottom - (rows - 1) * gap) / rows
-    if new_height <= 0:  # no room left for the panels: matplotlib says so its own way
-        fig.tight_layout(rect=(0.0, bottom, 1.0, top))
+    if caught or new_height <= 0:  # no room: matplotlib lays it out (and says so) its own way
+        fig.subplots_adjust(**before)
+        fig.tight_layout(rect=rect)
         return
-    fig.subplots_adjust(bottom=new_bottom, top=new_top, hspace=gap / new_height if rows > 1 else sp.hspace)
+    if bottom != 0.0 or top != 1.0:
+        fig.subplots_adjust(
+            bottom=new_bottom, top=new_top, hspace=gap / new_height if rows > 1 else sp.hspace
+        )
 
 
 # --- time series of a simulation ---------------------------------------------------------------------

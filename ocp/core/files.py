@@ -41,7 +41,7 @@ def _special(path: Path) -> bool:
 def check_writable(path: str | Path, what: str = "output") -> Path:
     """``path`` if a file can be written there (its folder exists and is writable, it is not a
     folder); nothing is created. InputError naming ``what`` otherwise."""
-    if not str(path).strip():
+    if not os.fspath(path).strip() or not Path(path).name.strip():
         raise InputError(f"{what}: the file name is empty; give a file name")
     path = Path(path)
     shown = shorten(str(path))

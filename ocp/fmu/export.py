@@ -193,8 +193,8 @@ def export_fmu(
 def _fmu_path(path) -> Path:
     if not isinstance(path, str | os.PathLike):
         raise InputError(f"path must be a file name ending in .fmu, got {type(path).__name__}")
-    if not str(path).strip():
-        raise InputError("the FMU file name (--out, path) is empty; give a file name ending in .fmu")
+    if not os.fspath(path).strip():
+        raise InputError("--out (path): the FMU file name is empty; give a file name ending in .fmu")
     path = Path(path)
     if path.suffix.lower() != ".fmu":
         raise InputError(

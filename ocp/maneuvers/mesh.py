@@ -78,7 +78,7 @@ class Mesh:
 def estimate_errors(phase) -> np.ndarray:
     """Per-interval error estimate of a solved phase (see the module docstring).
 
-    ``phase`` is a :class:`ocp.maneuvers.solution.PhaseTrajectory`."""
+    ``phase`` is a :class:`ocp.maneuvers.trajectory.PhaseTrajectory`."""
     tr: Transcription = phase.transcription
     s_all, w_all, k_all = [], [], []
     for k in range(tr.intervals):

@@ -37,6 +37,7 @@ verdicts and figures (:mod:`ocp.report`).
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 from collections.abc import Callable
 from importlib import resources
@@ -157,16 +158,18 @@ def output_folder(data: dict, out_dir: str | Path | None) -> Path:
     """``out_dir``, else the file's ``output`` (relative, below the working folder), else
     out/<file name>."""
     if out_dir is not None:
-        if not str(out_dir).strip():
-            raise ScenarioError("the output folder (--out) is empty; give a folder such as 'out/run' or '.'")
+        if not os.fspath(out_dir).strip():
+            raise ScenarioError(
+                "--out (out_dir): the folder name is empty; give a folder such as 'out/run' or '.'"
+            )
         return Path(out_dir)
     given = data.get("output")
     if given is None:
         return Path("out") / Path(data["_path"]).stem
-    if not given.strip() or given != given.strip():
+    if not given.strip():
         raise ScenarioError(
-            f"{shorten(data['_path'])}: output = '{shorten(given)}' names no folder (empty, or spaces around "
-            "it); give a relative folder such as 'out/run' or '.', or leave it out for out/<file name>"
+            f"{shorten(data['_path'])}: output = {given!r} names no folder; give a relative folder such as "
+            "'out/run' or '.', or leave it out for out/<file name>"
         )
     folder = Path(given)
     if folder.is_absolute() or ".." in folder.parts or "\x00" in given:
