@@ -120,6 +120,8 @@ CLI_CASES = [
     cli("sim-duration-negative", "simulate beaver --duration -3", 2, "--duration must be a positive"),
     cli("sim-duration-nan", "simulate beaver --duration nan", 2, "--duration", "not a finite number"),
     cli("sim-duration-inf", "simulate beaver --duration inf", 2, "--duration", "not a finite number"),
+    cli("sim-duration-minus-inf", "simulate beaver --duration -inf", 2, "--duration: '-inf' is not a finite number"),
+    cli("trim-speed-minus-inf", "trim f16 --speed -INF", 2, "--speed: '-INF' is not a finite number"),
     cli("sim-duration-unit", "simulate beaver --duration 5parsec", 2, "unknown unit 'parsec'", "known units"),
     cli("sim-duration-wrong-dim", "simulate beaver --duration 5m", 2, "unit 'm' is a length", "its unit is s"),
     cli("sim-altitude-high", "simulate beaver --duration 1 --state h=1e7", 2, "altitude h 1e+07 m", "-5000 m to 84852 m"),

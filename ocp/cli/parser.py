@@ -10,12 +10,13 @@ from ocp.core.errors import shorten
 
 class OneLineParser(argparse.ArgumentParser):
     """argparse with one-line errors (exit 2), like every other user error of the CLI. An argument
-    that starts with a minus and a digit (``-3deg``, ``-1e4``, ``-.5``) is a value, not a flag: no
-    flag of ``ocp`` starts with a digit."""
+    that starts with a minus and a digit (``-3deg``, ``-1e4``, ``-.5``), or is ``-inf`` or ``-nan``,
+    is a value, not a flag (the value's own check then says what is wrong with it): no flag of
+    ``ocp`` starts with a digit, ``inf`` or ``nan``."""
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-\.?\d")
+        self._negative_number_matcher = re.compile(r"^-(\.?\d|inf|nan)", re.IGNORECASE)
 
     def error(self, message: str):
         self.exit(

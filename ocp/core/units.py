@@ -161,7 +161,9 @@ def convert_to_si(value, unit: str):
     return value * factor + OFFSETS.get(unit, 0.0)
 
 
-_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(\S.*?)?\s*$")
+_NUMBER = re.compile(
+    r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?(?i:inf(?:inity)?|nan))\s*(\S.*?)?\s*$"
+)
 
 
 def parse_quantity(text: str | float, si_unit: str | None = None, what: str = "value") -> float:
