@@ -169,3 +169,16 @@ def test_the_command_line_filter_drops_casadi_lines_it_names_and_passes_the_rest
         stream.write(piece)
     stream.flush()
     assert out.getvalue() == 'progress 1/3\rCasADi - WARNING("another")\nnext line\n'
+
+
+def test_numpy_numbers_of_any_width_are_numbers():
+    """A float32, an int64 or a 0-d array is a number like a float: the same trim and simulation."""
+    import numpy as np
+
+    import ocp
+
+    model = ocp.load_model("beaver")
+    reference = ocp.trim(model, 45.0)
+    for speed in (np.float32(45.0), np.int64(45), np.array(45.0)):
+        assert ocp.trim(model, speed).state == reference.state
+    assert ocp.simulate(model, np.float32(0.5)).time[-1] == 0.5

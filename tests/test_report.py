@@ -516,3 +516,15 @@ def test_a_browser_renders_the_page_with_every_image(run, tmp_path):
     images = len(Page(text).images)
     assert f'data-loaded="{images}/{images}"' in proc.stdout
     assert [line for line in proc.stderr.splitlines() if ":CONSOLE" in line] == []
+
+
+def test_the_report_never_replaces_the_scenario_or_a_tasks_file(tmp_path):
+    scenario = tmp_path / "trim.toml"
+    scenario.write_text(TRIM_ONLY)
+    proc = run_ocp(tmp_path, "run", "trim.toml", "--report", "trim.toml")
+    assert proc.returncode == 2 and "is the scenario file itself" in proc.stderr
+    assert scenario.read_text() == TRIM_ONLY and not (tmp_path / "out").exists()  # before any task
+    (tmp_path / "out").mkdir()
+    proc = run_ocp(tmp_path, "run", "trim.toml", "--report", "out/cruise.json", "--quiet")
+    assert proc.returncode == 2 and "is a file task 'cruise' wrote" in proc.stderr
+    assert json.loads((tmp_path / "out" / "cruise.json").read_text())["success"] is True  # kept

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import math
 
-from ocp.core.errors import InputError
+from ocp.core.errors import InputError, shorten
+from ocp.core.numbers import as_real
 
 MAX_TIME_SAMPLES = 1_000_000
 """Most output samples of one simulation (``duration / dt``, also a trim verification and a
@@ -60,10 +61,14 @@ def check_time_grid(
     inputs by ``duration_name`` and ``dt_name``, None for a fixed step) unless both are positive
     and finite and the grid has at most :data:`MAX_TIME_SAMPLES` samples."""
     for name, value in ((duration_name, duration), (dt_name or "the output step", dt)):
-        if isinstance(value, bool) or not isinstance(value, int | float):
+        number = as_real(value)
+        if number is None:
             raise InputError(f"{name} must be a positive number of seconds, got {type(value).__name__}")
-        if not (math.isfinite(value) and value > 0):
-            raise InputError(f"{name} must be a positive finite number of seconds, got {value!r}")
+        if not (math.isfinite(number) and number > 0):
+            raise InputError(
+                f"{name} must be a positive finite number of seconds, got {shorten(repr(value))}"
+            )
+    duration, dt = float(duration), float(dt)
     samples = duration / dt
     if not samples <= MAX_TIME_SAMPLES:
         step = f"{dt_name} {dt:g} s" if dt_name else f"the output step {dt:g} s"

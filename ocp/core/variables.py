@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from ocp.core.errors import InputError, ModelError, UnknownNameError, shorten
+from ocp.core.numbers import as_real
 from ocp.core.units import limits_text, quantity_text
 
 
@@ -231,10 +232,10 @@ class Schema:
                 raise InputError(f"missing {self.kind} values: {', '.join(missing)}")
         out = base.copy()
         for name, value in values.items():
-            try:
-                out[self.index(name)] = float(value)
-            except (TypeError, ValueError):
-                raise InputError(f"{self.kind} '{name}': '{shorten(value)}' is not a number") from None
+            number = as_real(value)
+            if number is None:
+                raise InputError(f"{self.kind} '{name}': {shorten(repr(value))} is not a number")
+            out[self.index(name)] = number
         _check_finite(self.kind, values)
         return out
 
@@ -298,11 +299,10 @@ def _check_variable(kind: str, var: object) -> None:
 
 def _check_finite(kind: str, values: Mapping) -> None:
     for name, value in values.items():
-        try:
-            ok = math.isfinite(float(value))
-        except (TypeError, ValueError):
-            raise InputError(f"{kind} '{name}': '{shorten(value)}' is not a number") from None
-        if not ok:
+        number = as_real(value)
+        if number is None:
+            raise InputError(f"{kind} '{name}': {shorten(repr(value))} is not a number")
+        if not math.isfinite(number):
             raise InputError(f"{kind} '{name}': {shorten(value)} is not a finite number")
 
 

@@ -205,7 +205,11 @@ def run_scenario(
     data = load_scenario(path)
     system = check_system(units if units is not None else data.get("units"))
     if report is not None:
-        report = check_writable(report, "report")
+        report = check_writable(report, "--report (report)")
+        if _same_file(report, data["_path"]):
+            raise ScenarioError(
+                f"--report '{shorten(str(report))}' is the scenario file itself; give another file for the report"
+            )
     with display_units(system):
         return _run_tasks(data, out_dir, progress, report)
 
@@ -279,8 +283,23 @@ def _interrupted(data: dict, results: list, report: Path | None, progress, k: in
 def _write_report(data: dict, results, path: Path, progress, error=None, not_run=()) -> None:
     from ocp.report import write_report
 
+    for result in results:  # a task's own file is never replaced by the report
+        if any(_same_file(path, written) for written in result.files):
+            raise ScenarioError(
+                f"--report '{shorten(str(path))}' is a file task '{result.name}' wrote; the report is not "
+                "written (the task's file is kept): give another file for the report"
+            )
     title = data.get("title") or Path(data["_path"]).stem
     description, source = data.get("description"), data["_path"]
     write_report(results, path, title, description=description, source=source, error=error, not_run=not_run)
     if progress:
         progress(f"wrote report {shorten(str(path))}")
+
+
+def _same_file(a: str | Path, b: str | Path) -> bool:
+    """Whether two paths name the same file (through links and relative parts); False when
+    either cannot be resolved."""
+    try:
+        return Path(a).resolve() == Path(b).resolve()
+    except (OSError, RuntimeError, ValueError):
+        return False

@@ -21,6 +21,7 @@ import numpy as np
 from ocp.core.errors import InputError, UnknownNameError, shorten
 from ocp.core.limits import LOAD_FACTOR_MAX, PLAUSIBLE_FACTOR, RATE_MAX, SPEED_MAX
 from ocp.core.model import Model
+from ocp.core.numbers import as_real
 from ocp.core.units import limits_text, quantity_text
 from ocp.physics.atmosphere import ALTITUDE_MAX, ALTITUDE_MIN
 
@@ -291,12 +292,13 @@ def inside_range(name: str, value):
 def _checked(f, value):
     if value is None or value in f.metadata["words"]:
         return value
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+    number = as_real(value)
+    if number is None or not math.isfinite(number):
         words = "".join(f" or '{w}'" for w in f.metadata["words"])
         raise InputError(
             f"trim: {f.name} must be a finite number ({f.metadata['unit']}){words}, got {shorten(repr(value))}"
         )
-    value = float(value)
+    value = number
     if not inside_range(f.name, value):
         raise InputError(_range_message(f, value))
     return value

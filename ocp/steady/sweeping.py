@@ -31,6 +31,7 @@ from ocp.core.errors import InputError, UnknownNameError, shorten
 from ocp.core.files import atomic_path
 from ocp.core.limits import MAX_SWEEP_POINTS, check_count
 from ocp.core.model import Model
+from ocp.core.numbers import as_real
 from ocp.core.registry import as_model
 from ocp.steady.batch import BLOCK, solve_conditions
 from ocp.steady.compiled_trim import prepare_for_many
@@ -224,11 +225,12 @@ def _grid_values(name: str, values) -> list[float]:
             return numbers.tolist()  # an array of finite numbers: checked at once
     out = []
     for v in values:
-        if isinstance(v, bool) or not isinstance(v, int | float | np.integer | np.floating):
+        number = as_real(v)
+        if number is None:
             raise InputError(f"sweep: the values of '{name}' must be numbers, got {shorten(v)}")
-        if not math.isfinite(v):
-            raise InputError(f"sweep: the values of '{name}' must be finite, got {v}")
-        out.append(float(v))
+        if not math.isfinite(number):
+            raise InputError(f"sweep: the values of '{name}' must be finite, got {number}")
+        out.append(number)
     if not out:
         raise InputError(f"sweep: no values for '{name}'")
     return out
