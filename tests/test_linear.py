@@ -365,3 +365,31 @@ def test_scenario_task(tmp_path):
 
     with pytest.raises(ScenarioError, match="unknown key 'outputz'"):
         run_linearize_task({**task, "outputz": []}, tmp_path, "bad")
+
+
+def test_a_point_given_by_hand_is_checked_and_judged_as_a_trim_is():
+    """A mapping of state and controls: refused where ocp.simulate would refuse it as a start
+    (limits, atmosphere, the Euler singularity); outside the data envelope it is linearized and
+    says so, as a trim does."""
+    import math
+
+    import pytest
+
+    import ocp
+
+    model = ocp.load_model("beaver")
+    trim = ocp.trim(model, 45.0)
+    for change, message in (
+        ({"V": -45.0}, "state V = -45 m/s is outside its limits"),
+        ({"h": 1e7}, "outside the atmosphere model"),
+        ({"theta": math.pi / 2}, "Euler-angle singularity"),
+    ):
+        with pytest.raises(ocp.InputError, match=message):
+            ocp.linearize(model, {"state": {**trim.state, **change}, "controls": trim.controls})
+    with pytest.raises(ocp.InputError, match="control elevator = 5 rad"):
+        ocp.linearize(model, {"state": trim.state, "controls": {**trim.controls, "elevator": 5.0}})
+    fast = ocp.linearize(model, {"state": {**trim.state, "V": 60.0}, "controls": trim.controls})
+    assert fast.success and fast.within_envelope is False
+    assert [v.name for v in fast.outside_envelope] == ["V"]
+    inside = ocp.linearize(model, {"state": trim.state, "controls": trim.controls})
+    assert inside.within_envelope is True and inside.outside_envelope == []

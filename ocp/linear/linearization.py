@@ -31,6 +31,7 @@ from ocp.core.errors import InputError, UnknownNameError
 from ocp.core.files import write_json
 from ocp.core.model import Model
 from ocp.core.registry import as_model
+from ocp.linear.operating_point import operating_point
 
 LONGITUDINAL_STATES = ("V", "alpha", "q", "theta")
 LATERAL_STATES = ("beta", "p", "r", "phi")
@@ -183,6 +184,11 @@ class LinearModel:
         adds the textbook approximations beside the exact modes."""
         from ocp.linear.modes import modes
 
+        if not np.all(np.isfinite(self.A)):
+            raise InputError(
+                "modes: the linear model's A has entries that are not finite (its point lies where the "
+                "model's equations are not defined); linearize about a successful trim"
+            )
         return modes(self, keep_all=keep_all, approximations=approximations)
 
     def stability_derivatives(self):
@@ -327,10 +333,7 @@ def linearize(
         the controls kept as inputs (default all)
     """
     model = as_model(model)
-    state, controls, parameters = _operating_point(model, trim_point)
-    x = model.state_array(state)
-    u = model.control_array(controls)
-    p = model.parameter_array(parameters)
+    x, u, p, trim_point = operating_point(model, trim_point)
     if outputs is None:
         outputs = []
     elif isinstance(outputs, str):
@@ -362,30 +365,6 @@ def linearize(
         trim_point=trim_point,
         _model=model,
     )
-
-
-def _operating_point(model: Model, trim_point):
-    if isinstance(trim_point, Mapping):
-        for key in trim_point:
-            if key not in ("state", "controls", "parameters"):
-                raise UnknownNameError("operating point key", key, ["state", "controls", "parameters"])
-        return trim_point.get("state", {}), trim_point.get("controls", {}), trim_point.get("parameters")
-    for attr in ("state", "controls", "parameters"):
-        if not hasattr(trim_point, attr):
-            raise InputError(
-                "linearize: give a TrimPoint (ocp.trim) or a mapping with 'state', 'controls', "
-                f"'parameters'; got {type(trim_point).__name__}"
-            )
-    point_model = getattr(trim_point, "model", model.label)
-    # the label names the aircraft (jsbsim:c172x); a point saved with the bare name still serves
-    if isinstance(point_model, str) and point_model not in (model.label, model.name):
-        raise InputError(f"linearize: the trim point is of model '{point_model}', not '{model.label}'")
-    if getattr(trim_point, "success", True) is False:
-        raise InputError(
-            f"linearize: the trim point did not converge ({getattr(trim_point, 'status', '')}); "
-            "linearize about a successful trim"
-        )
-    return trim_point.state, trim_point.controls, trim_point.parameters
 
 
 def _index(names: Sequence[str], name: str, kind: str) -> int:
