@@ -37,6 +37,12 @@ CARRY_LIMIT_ENTRIES = 1000
 
 def check_out_dir(out_dir: Path, force: bool) -> None:
     shown = shorten(str(out_dir))
+    if "\x00" in str(out_dir):
+        raise CodegenError(f"output folder '{shown}': a folder name holds no NUL character")
+    try:
+        out_dir.exists()
+    except OSError as exc:  # a name too long for the file system
+        raise CodegenError(f"output folder '{shown}': {exc.strerror or exc}") from None
     if out_dir.exists():
         if not out_dir.is_dir():
             raise CodegenError(f"output folder '{shown}' is a file; give a folder")

@@ -45,6 +45,15 @@ def check_writable(path: str | Path, what: str = "output") -> Path:
         raise InputError(f"{what}: the file name is empty; give a file name")
     path = Path(path)
     shown = shorten(str(path))
+    if "\x00" in str(path):
+        raise InputError(f"{what} '{shown}': a file name holds no NUL character")
+    try:
+        os.stat(path)
+    except FileNotFoundError:
+        pass
+    except OSError as exc:  # a name too long for the file system, a loop of links
+        if not isinstance(exc, NotADirectoryError):
+            raise InputError(f"{what} '{shown}': {exc.strerror or exc}") from None
     if path.is_dir():
         raise InputError(f"{what} '{shown}' is a folder; give a file name")
     if _special(path):

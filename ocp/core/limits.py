@@ -84,3 +84,14 @@ def check_count(count: int, limit: int, what: str, name: str) -> None:
     """InputError when ``count`` exceeds ``limit`` (the named constant ``name``)."""
     if count > limit:
         raise InputError(f"{what}: {count:,} is more than the {limit:,} allowed ({name})")
+
+
+def check_start_time(t0: float) -> float:
+    """A maneuver's start time ``t0`` (s): finite and at most MAX_PHASE_DURATION_S in magnitude (a
+    larger one leaves the phases' times without the digits their durations need); InputError else."""
+    if not abs(t0) <= MAX_PHASE_DURATION_S:
+        raise InputError(
+            f"t0 = {t0:g} s: a start time is finite and at most {MAX_PHASE_DURATION_S:g} s in magnitude "
+            "(MAX_PHASE_DURATION_S)"
+        )
+    return float(t0)

@@ -16,10 +16,13 @@ from __future__ import annotations
 
 import functools
 import importlib
+import os
 import warnings
 from importlib.metadata import entry_points
 
-from ocp.core.errors import InputError, ModelError, UnknownNameError, UnknownParameterError
+import numpy as np
+
+from ocp.core.errors import InputError, ModelError, UnknownNameError, UnknownParameterError, shorten
 from ocp.core.model import Model
 
 GROUP = "ocp.models"
@@ -127,6 +130,7 @@ def load_model(name: str, **options) -> Model:
             if keyword in options:
                 raise InputError(f"model name '{name}' sets {keyword}; do not give {keyword}= as well")
         options = {**named, **options}
+    _check_option_values(base, cls, options)
     try:
         return cls(**options)
     except UnknownParameterError as exc:  # a misspelt option lands here too: name both kinds
@@ -134,6 +138,20 @@ def load_model(name: str, **options) -> Model:
         if keywords:
             exc.args = (f"{exc.args[0]}; or a model option: {', '.join(keywords)}",)
         raise
+
+
+def _check_option_values(name: str, cls: type[Model], options: dict) -> None:
+    """Every option and parameter a single value: a number, a text, a boolean or a path (None only
+    where the option's own default is None); InputError naming the first that is not."""
+    defaults = model_options(cls)
+    for key, value in options.items():
+        if value is None and key in defaults and defaults[key] is None:
+            continue
+        if not isinstance(value, str | int | float | os.PathLike | np.integer | np.floating):
+            raise InputError(
+                f"model '{shorten(name)}': {key} = {shorten(repr(value))}; an option or parameter takes one "
+                "number, text or boolean"
+            )
 
 
 def model_options(cls: type[Model]) -> dict[str, object]:

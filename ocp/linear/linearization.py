@@ -340,7 +340,7 @@ def linearize(
         outputs = model.output_names if outputs == "all" else [outputs]
     outputs = list(outputs)
     oi = model.outputs.indices(outputs)
-    inputs = model.control_names if inputs is None else list(inputs)
+    inputs = model.control_names if inputs is None else [inputs] if isinstance(inputs, str) else list(inputs)
     ii = model.controls.indices(inputs)
     A, B, C, D = (np.asarray(m, dtype=float) for m in jacobian_function(model)(x, u, p))
     y = np.asarray(model.output_function(x, u, p), dtype=float).reshape(-1)

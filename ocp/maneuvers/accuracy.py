@@ -27,15 +27,16 @@ RESIMULATION_TOLERANCE = 0.1  # largest re-simulation deviation, in units of eac
 MESH_ERROR_FACTOR = 10.0  # the mesh error estimate may reach this many times the tolerance
 
 
-def check_tolerance(value, what: str = "accuracy tolerance") -> float:
+def check_tolerance(
+    value, what: str = "accuracy tolerance", unit: str = " (a fraction of each state's nominal scale)"
+) -> float:
+    """A positive finite number (``unit``: what it is, for the message); InputError else."""
     if (
         isinstance(value, bool)
         or not isinstance(value, int | float)
         or not (value > 0 and math.isfinite(value))
     ):
-        raise InputError(
-            f"{what} must be a positive number (a fraction of each state's nominal scale), got {value!r}"
-        )
+        raise InputError(f"{what} must be a positive number{unit}, got {value!r}")
     return float(value)
 
 

@@ -164,7 +164,9 @@ class Transcription:
             self.degrees = np.ones(n, dtype=int)
         else:
             d = np.broadcast_to(np.asarray(degrees), (n,))
-            self.degrees = np.array([check_degree(int(k)) for k in d], dtype=int)
+            self.degrees = np.array(
+                [check_degree(k.item() if isinstance(k, np.generic) else k) for k in d], dtype=int
+            )
         self.intervals = n
         self._build()
 

@@ -62,7 +62,7 @@ class Mesh:
     def uniform(cls, intervals: int = 10, degree: int = 3) -> Mesh:
         if isinstance(intervals, bool) or not isinstance(intervals, int | np.integer) or intervals < 1:
             raise InputError(f"intervals must be a positive integer, got {intervals!r}")
-        return cls((1.0 / intervals,) * int(intervals), (int(degree),) * int(intervals))
+        return cls((1.0 / intervals,) * int(intervals), (check_degree(degree),) * int(intervals))
 
     @property
     def intervals(self) -> int:

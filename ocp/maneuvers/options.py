@@ -63,7 +63,7 @@ def check_solve_options(
     that IPOPT never meets a value it would refuse by printing its option help."""
     check_tolerance(accuracy, "accuracy")
     if max_time is not None:
-        check_tolerance(max_time, "max_time (s)")
+        check_tolerance(max_time, "max_time", " of seconds")
     _flag(refine, "refine")
     _flag(continuation, "continuation")
     positive_number(tolerance, "tolerance")

@@ -40,6 +40,45 @@ def _number(value, what: str) -> float:
     return x
 
 
+def finite(value, what: str) -> float:
+    """A finite number; InputError naming ``what`` else."""
+    x = _number(value, what)
+    if not math.isfinite(x):
+        raise InputError(f"{what} must be a finite number, got {value!r}")
+    return x
+
+
+def weight_value(value, what: str, zero: bool = False) -> float:
+    """An objective weight: a finite number above zero (``zero``: or zero, a term left out);
+    InputError naming ``what`` else."""
+    x = _number(value, what)
+    if not (math.isfinite(x) and (x >= 0 if zero else x > 0)):
+        bound = "zero or more" if zero else "above zero"
+        raise InputError(f"{what} must be a finite number {bound}, got {value!r}")
+    return x
+
+
+def effort_terms(controls, weights, reference) -> tuple[tuple[str, float, float], ...]:
+    """``(control, weight, reference)`` of a control-effort objective: ``weights`` and ``reference``
+    map control names to numbers (default every control with weight 1, reference 0); a weight is
+    finite and zero or more, a reference finite."""
+    for given, what in ((weights, "weights"), (reference, "reference")):
+        if given is not None and not isinstance(given, Mapping):
+            raise InputError(f"control effort: {what} must map control names to numbers, got {given!r}")
+    weights = dict(weights) if weights is not None else dict.fromkeys(controls.names, 1.0)
+    reference = dict(reference or {})
+    controls.check_names(weights)
+    controls.check_names(reference)
+    return tuple(
+        (
+            n,
+            weight_value(v, f"effort weight of {n}", zero=True),
+            finite(reference.get(n, 0.0), f"reference {n}"),
+        )
+        for n, v in weights.items()
+    )
+
+
 def as_range(value, what: str) -> tuple[float, float] | None:
     """A number -> (v, v); a (lower, upper) pair with None for an open side; None -> None (free)."""
     if value is None:
@@ -122,6 +161,10 @@ class Phase:
         if link == "all":
             self.link = list(self.model.state_names)
         else:
+            if isinstance(link, str) or link is None or not all(isinstance(n, str) for n in link):
+                raise InputError(
+                    f"phase '{name}': link must be \"all\" or a list of state names, got {link!r}"
+                )
             self.model.states.check_names(link)
             self.link = list(link)
         self.control_continuity = bool(control_continuity)

@@ -42,13 +42,13 @@ from typing import TYPE_CHECKING
 
 from ocp.core import interrupts
 from ocp.core.errors import InputError, UnknownNameError, shorten
-from ocp.core.limits import MAX_INTERVALS_PER_PHASE
+from ocp.core.limits import MAX_INTERVALS_PER_PHASE, check_start_time
 from ocp.core.model import Model
 from ocp.core.registry import as_model
 from ocp.maneuvers.accuracy import RESIMULATION_TOLERANCE
 from ocp.maneuvers.mesh import Mesh, RefinementSettings, SolveInterrupted, unverified
 from ocp.maneuvers.options import _integer, check_solve_options
-from ocp.maneuvers.phase import Expression, Phase, _number, as_range
+from ocp.maneuvers.phase import Expression, Phase, _number, as_range, effort_terms, weight_value
 from ocp.maneuvers.regularization import DEFAULT_WEIGHT
 from ocp.maneuvers.replan import reusable_nlp
 from ocp.maneuvers.verdict import judge
@@ -92,11 +92,11 @@ class Maneuver:
         for n, v in (scales or {}).items():
             if n not in allowed:
                 raise UnknownNameError("scale name", n, allowed)
-            x = abs(_number(v, f"scale of {n}"))
+            x = _number(v, f"scale of {n}")
             if not (x > 0 and math.isfinite(x)):
                 raise InputError(f"scale of {n} must be positive and finite, got {v!r}")
             self.scales[n] = x
-        self.t0 = _number(t0, "t0")
+        self.t0 = check_start_time(_number(t0, "t0"))
         self.phases: list[Phase] = []
         self.objective: list[ObjectiveTerm] = []
         self.objective_scale: float | None = None
@@ -173,8 +173,8 @@ class Maneuver:
         raise UnknownNameError("phase", name, [p.name for p in self.phases])
 
     # --- objective ------------------------------------------------------------------------------
-    def _add(self, kind, weight, target=None, phase=None, weights=()) -> Maneuver:
-        w = _number(weight, "objective weight")
+    def _add(self, kind, weight, target=None, phase=None, weights=(), sign: float = 1.0) -> Maneuver:
+        w = sign * weight_value(weight, "objective weight")
         if phase is not None:
             self.phase(phase)
         self.objective.append(ObjectiveTerm(kind, w, target, phase, weights))
@@ -212,7 +212,7 @@ class Maneuver:
     ) -> Maneuver:
         """Maximise a state, control, output or expression at the end of ``phase`` (default last)."""
         self._check_target(target, phase)
-        return self._add("final", -_number(weight, "objective weight"), target, phase)
+        return self._add("final", weight, target, phase, sign=-1.0)
 
     def minimize_integral(
         self, integrand: str | Callable, weight: float = 1.0, phase: str | None = None
@@ -231,15 +231,7 @@ class Maneuver:
         """Minimise ``integral sum_c w_c ((u_c - reference_c) / nominal_c)^2 dt`` (the model's nominal
         magnitudes; every control with weight 1 unless ``weights`` names some; reference 0 unless
         ``reference`` gives it, e.g. a trim point's controls)."""
-        weights = dict(weights) if weights is not None else dict.fromkeys(self.model.control_names, 1.0)
-        reference = dict(reference or {})
-        self.model.controls.check_names(weights)
-        self.model.controls.check_names(reference)
-        pairs = tuple(
-            (n, _number(v, f"effort weight of {n}"), _number(reference.get(n, 0.0), f"reference {n}"))
-            for n, v in weights.items()
-        )
-        return self._add("effort", weight, None, phase, pairs)
+        return self._add("effort", weight, None, phase, effort_terms(self.model.controls, weights, reference))
 
     # --- solve ----------------------------------------------------------------------------------
     def solve(

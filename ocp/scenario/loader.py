@@ -222,11 +222,11 @@ def _run_tasks(data: dict, out_dir, progress, report: Path | None = None) -> lis
 def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> list[TaskResult]:
     check_scenario(data)
     out = output_folder(data, out_dir)
-    if out.exists() and not out.is_dir():
-        raise ScenarioError(f"output folder '{shorten(str(out))}' is a file; give a folder")
     try:
+        if out.exists() and not out.is_dir():
+            raise ScenarioError(f"output folder '{shorten(str(out))}' is a file; give a folder")
         out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
+    except OSError as exc:  # a name too long, a dangling link, no permission
         raise ScenarioError(f"cannot create output folder '{shorten(str(out))}': {exc.strerror}") from None
     results: list[TaskResult] = []
     for k, task in enumerate(data["task"]):

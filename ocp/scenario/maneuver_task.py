@@ -46,20 +46,18 @@ def apply_overrides(
     max_time: float | None = None,
 ) -> dict:
     """A copy of a solve task with the mesh of every phase, the refinement switch, the accuracy
-    tolerance and the time budget overridden (None keeps the file's)."""
+    tolerance and the time budget overridden (None keeps the file's). A table of the wrong shape
+    is left as it is, for the task's check to name."""
     task = copy.deepcopy(task)
-    for phase in task.get("phases", []):
-        if intervals is not None:
-            phase["intervals"] = intervals
-        if degree is not None:
-            phase["degree"] = degree
-    if intervals is not None:
-        task.setdefault("mesh", {})["intervals"] = intervals
-    if degree is not None:
-        task.setdefault("mesh", {})["degree"] = degree
-    for key, value in (("refine", refine), ("accuracy", accuracy), ("max_time", max_time)):
-        if value is not None:
-            task.setdefault("solve", {})[key] = value
+    phases = task.get("phases", [])
+    for phase in phases if isinstance(phases, list) else []:
+        for key, value in (("intervals", intervals), ("degree", degree)):
+            if value is not None and isinstance(phase, dict):
+                phase[key] = value
+    for table, key, value in (("mesh", "intervals", intervals), ("mesh", "degree", degree), ("solve", "refine", refine),
+                              ("solve", "accuracy", accuracy), ("solve", "max_time", max_time)):  # fmt: skip
+        if value is not None and isinstance(task.setdefault(table, {}), dict):
+            task[table][key] = value
     return task
 
 

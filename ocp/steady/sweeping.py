@@ -297,6 +297,20 @@ def sweep(
         the keywords of :func:`ocp.trim`, applied to every point
     """
     model = as_model(model)
+    if chunks is not None and (
+        isinstance(chunks, bool) or not isinstance(chunks, int | np.integer) or chunks < 1
+    ):
+        raise InputError(
+            f"sweep: chunks must be a whole number of at least 1 (or None: automatic), got {chunks!r}"
+        )
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise InputError(
+            f"sweep: executor must be a concurrent.futures executor (with submit) or None, got {shorten(repr(executor))}"
+        )
+    if progress is not None and not callable(progress):
+        raise InputError(
+            f"sweep: progress must be a function of (done, total) or None, got {shorten(repr(progress))}"
+        )
     grid, grid_values, conditions = sweep_conditions(model, grid, **condition)
     total = len(conditions)
     with interrupts.recording():
