@@ -517,6 +517,8 @@ API_CASES = [
     Api("objective-weight-zero", lambda d: _maneuver().minimize_time(0), InputError, ("objective weight must be a finite number above zero",)),
     Api("effort-weight-inf", lambda d: _maneuver().minimize_control_effort(weights={"alpha": math.inf}), InputError, ("effort weight of alpha", "zero or more")),
     Api("effort-weights-list", lambda d: _maneuver().minimize_control_effort(weights=[1]), InputError, ("weights must map control names to numbers",)),
+    Api("sweep-swept-and-fixed", lambda d: ocp.sweep("beaver", grid={"speed": [40.0]}, speed=50.0), InputError, ("speed is both swept (grid) and given as a fixed value",)),
+    Api("sweep-parameter-swept-and-fixed", lambda d: ocp.sweep("beaver", grid={"mass": [2000.0]}, speed=45.0, parameters={"mass": 2500.0}), InputError, ("mass is both swept",)),
     Api("sweep-chunks-negative", lambda d: ocp.sweep("beaver", grid={"speed": [40, 45]}, executor=concurrent.futures.ThreadPoolExecutor(2), chunks=-1), InputError, ("chunks must be a whole number of at least 1",)),
     Api("sweep-executor-text", lambda d: ocp.sweep("beaver", grid={"speed": [40, 45]}, executor="thread"), InputError, ("executor must be a concurrent.futures executor",)),
     Api("linearize-input-name", lambda d: ocp.linearize("beaver", ocp.trim("beaver", 45), inputs="bogus"), InputError, ("unknown control 'bogus'",)),

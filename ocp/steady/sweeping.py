@@ -345,6 +345,13 @@ def sweep_conditions(model: Model, grid: Mapping[str, Sequence[float]], **condit
     if not grid:
         raise InputError("sweep: the grid is empty; give at least one name with values")
     grid = {name: _grid_values(name, values) for name, values in grid.items()}
+    given = {**{k: v for k, v in condition.items() if k not in ("parameters", "fix")},
+             **(condition.get("parameters") or {}), **(condition.get("fix") or {})}  # fmt: skip
+    twice = [name for name in grid if given.get(name) is not None]
+    if twice:
+        raise InputError(
+            f"sweep: {twice[0]} is both swept (grid) and given as a fixed value; give it in one place"
+        )
     size = math.prod(len(v) for v in grid.values())
     check_count(size, MAX_SWEEP_POINTS, "sweep: grid points", "MAX_SWEEP_POINTS")
     grid_values = _grid_points(grid)
