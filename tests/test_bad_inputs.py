@@ -284,6 +284,7 @@ CLI_CASES = [
     cli("run-absolute-output", "run s.toml", 2, "must be a relative folder", "--out", files={"s.toml": 'output = "/tmp/ocp-bad-input-out"\n' + TRIM}),
     cli("run-output-up", "run s.toml", 2, "must be a relative folder", files={"s.toml": 'output = "../elsewhere"\n' + TRIM}),
     cli("run-out-is-file", "run s.toml --out afile", 2, "output folder 'afile' is a file", files={"s.toml": TRIM, "afile": "mine"}),
+    cli("run-task-files-collide", "run s.toml --out o", 2, "tasks 1 ('a') and 2 ('a_verification') can write the same file", absent=("o",), files={"s.toml": '[[task]]\nkind = "trim"\nname = "a"\nmodel = "beaver"\nverify = 1\n[[task]]\nkind = "simulate"\nname = "a_verification"\nmodel = "beaver"\nduration = 1\n'}),
     cli("run-output-too-long", "run s.toml", 2, "cannot create output folder", "File name too long", files={"s.toml": f'output = "{"a" * 300}"\n' + TRIM}),
     cli("run-model-option-list", "run s.toml --out o", 2, "layout = ['wind']", "one number, text or boolean", files={"s.toml": TRIM + 'model_options = { layout = ["wind"] }\n'}),
     cli("solve-override-mesh-text", "solve s.toml --intervals 5", 2, "[mesh] must be a table", files={"s.toml": solve_file('mesh = "x"')}),

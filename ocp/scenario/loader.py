@@ -121,6 +121,13 @@ def load_scenario(path: str | Path) -> dict:
                 "would overwrite each other: give each task its own name"
             )
         names[name] = k
+    for name, k in names.items():  # 'a' writes a_states.png, which a task named 'a_states' writes too
+        for stem in FIGURE_STEMS:
+            if name + stem in names:
+                raise ScenarioError(
+                    f"{shown}: tasks {k + 1} ('{name}') and {names[name + stem] + 1} ('{name + stem}') can write "
+                    f"the same file ({name + stem}.png): give the second another name"
+                )
     if "units" in data:
         from ocp.core.display import check_system
 
@@ -152,6 +159,10 @@ def check_scenario(data: dict) -> None:
             if message.startswith(f"task '{name}'"):
                 raise
             raise ScenarioError(f"task '{name}' ({task['kind']}): {message}") from None
+
+
+#: what the tasks' figure files add to a task's name (before .png); a task named so writes <name>.png
+FIGURE_STEMS = ("_verification", "_states", "_constraints", "_path", "_s_plane", "_doublets")
 
 
 def output_folder(data: dict, out_dir: str | Path | None) -> Path:
