@@ -182,3 +182,42 @@ def test_numpy_numbers_of_any_width_are_numbers():
     for speed in (np.float32(45.0), np.int64(45), np.array(45.0)):
         assert ocp.trim(model, speed).state == reference.state
     assert ocp.simulate(model, np.float32(0.5)).time[-1] == 0.5
+
+
+def test_a_float32_duration_gives_a_float64_time_grid():
+    import numpy as np
+
+    import ocp
+
+    result = ocp.simulate("beaver", np.float32(0.3))
+    assert np.asarray(result.time).dtype == np.float64 and result.time[-1] == float(np.float32(0.3))
+
+
+def test_inputs_the_checks_must_keep_taking():
+    """What the stricter checks of numbers and option values must still accept: a linear_aero
+    table given as a mapping, a sweep's fixed parameters as the pairs a TrimCondition keeps, a
+    maximized objective in a scenario, and two trim tasks whose names differ by a figure suffix
+    (a trim writes no <name>.png)."""
+    import json
+    from pathlib import Path
+
+    import ocp.models
+
+    import ocp
+    from ocp.maneuvers.from_dict import maneuver_from_dict
+    from ocp.scenario.loader import check_scenario
+    from ocp.steady.sweeping import sweep_conditions
+
+    data = json.loads((Path(ocp.models.__file__).parent / "derivatives_navion.json").read_text())
+    assert ocp.trim(ocp.load_model("linear_aero", data=data)).success
+    _, _, conditions = sweep_conditions(
+        ocp.load_model("beaver"), {"speed": [40.0]}, parameters=(("mass", 2200.0),)
+    )
+    assert dict(conditions[0].parameters) == {"mass": 2200.0}
+    phase = {"name": "climb", "duration": [50, 400], "initial": {"range": 0, "h": 100, "V": 136, "gamma": 0,
+             "mass": 19030}, "final": {"mach": 1.0, "gamma": 0}}  # fmt: skip
+    problem = maneuver_from_dict(ocp.load_model("f4_climb"), {"objective": {"kind": "final", "name": "h", "sense": "maximize"},
+                                              "phases": [phase]})  # fmt: skip
+    assert [t.weight for t in problem.objective] == [-1.0]
+    trims = [{"kind": "trim", "model": "beaver", "name": n} for n in ("cruise", "cruise_path")]
+    check_scenario({"task": trims, "_path": "s.toml"})

@@ -526,5 +526,10 @@ def test_the_report_never_replaces_the_scenario_or_a_tasks_file(tmp_path):
     assert scenario.read_text() == TRIM_ONLY and not (tmp_path / "out").exists()  # before any task
     (tmp_path / "out").mkdir()
     proc = run_ocp(tmp_path, "run", "trim.toml", "--report", "out/cruise.json", "--quiet")
+    assert proc.returncode == 2 and "takes the name of a task's files" in proc.stderr
+    assert not (tmp_path / "out" / "cruise.json").exists()  # refused before the task ran
+    # a link to a task's file under another name: the task runs, its file is kept, no report
+    (tmp_path / "out" / "link.html").symlink_to("cruise.json")
+    proc = run_ocp(tmp_path, "run", "trim.toml", "--report", "out/link.html", "--quiet")
     assert proc.returncode == 2 and "is a file task 'cruise' wrote" in proc.stderr
-    assert json.loads((tmp_path / "out" / "cruise.json").read_text())["success"] is True  # kept
+    assert json.loads((tmp_path / "out" / "cruise.json").read_text())["success"] is True

@@ -40,8 +40,10 @@ def check_out_dir(out_dir: Path, force: bool) -> None:
     if "\x00" in str(out_dir):
         raise CodegenError(f"output folder '{shown}': a folder name holds no NUL character")
     try:
-        out_dir.exists()
-    except OSError as exc:  # a name too long for the file system
+        os.stat(out_dir)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as exc:  # a name too long for the file system, a loop of links
         raise CodegenError(f"output folder '{shown}': {exc.strerror or exc}") from None
     if out_dir.exists():
         if not out_dir.is_dir():

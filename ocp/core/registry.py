@@ -18,6 +18,7 @@ import functools
 import importlib
 import os
 import warnings
+from collections.abc import Mapping
 from importlib.metadata import entry_points
 
 import numpy as np
@@ -142,12 +143,18 @@ def load_model(name: str, **options) -> Model:
 
 def _check_option_values(name: str, cls: type[Model], options: dict) -> None:
     """Every option and parameter a single value: a number, a text, a boolean or a path (None only
-    where the option's own default is None); InputError naming the first that is not."""
+    where the option's own default is None, a mapping only where its annotation names Mapping, as
+    the table of ``linear_aero``'s ``data``); InputError naming the first that is not."""
+    import inspect
+
     defaults = model_options(cls)
+    signature = inspect.signature(cls.__init__).parameters
     for key, value in options.items():
         if value is None and key in defaults and defaults[key] is None:
             continue
-        if not isinstance(value, str | int | float | os.PathLike | np.integer | np.floating):
+        if isinstance(value, Mapping) and key in signature and "Mapping" in str(signature[key].annotation):
+            continue
+        if not isinstance(value, str | int | float | os.PathLike | np.integer | np.floating | np.bool_):
             raise InputError(
                 f"model '{shorten(name)}': {key} = {shorten(repr(value))}; an option or parameter takes one "
                 "number, text or boolean"

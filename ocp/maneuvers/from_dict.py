@@ -47,6 +47,7 @@ variable names raise :class:`ocp.core.errors.UnknownNameError` listing the model
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 
@@ -283,9 +284,7 @@ def _objective(problem: Maneuver, model: Model, entry, trim_points) -> None:
     sense = e.get("sense", "minimize")
     if not isinstance(sense, str) or sense not in SENSES:
         raise UnknownNameError("objective sense", str(sense), list(SENSES))
-    weight = _quantity(e.get("weight", 1.0), None, "objective weight") * (
-        -1.0 if sense == "maximize" else 1.0
-    )
+    weight = _quantity(e.get("weight", 1.0), None, "objective weight")  # above zero: the term checks it
     phase = e.get("phase")
     extra = [
         k
@@ -323,5 +322,6 @@ def _objective(problem: Maneuver, model: Model, entry, trim_points) -> None:
             problem.minimize_final(e["name"], weight, phase)
         else:
             problem.minimize_integral(e["name"], weight, phase)
-    if not math.isfinite(weight):
-        raise InputError("objective weight must be finite")
+    if sense == "maximize":  # the term as declared (its weight checked), then its sign turned
+        term = problem.objective[-1]
+        problem.objective[-1] = dataclasses.replace(term, weight=-term.weight)

@@ -161,7 +161,7 @@ class Phase:
         if link == "all":
             self.link = list(self.model.state_names)
         else:
-            if isinstance(link, str) or link is None or not all(isinstance(n, str) for n in link):
+            if not isinstance(link, list | tuple) or not all(isinstance(n, str) for n in link):
                 raise InputError(
                     f"phase '{name}': link must be \"all\" or a list of state names, got {link!r}"
                 )

@@ -121,12 +121,14 @@ def load_scenario(path: str | Path) -> dict:
                 "would overwrite each other: give each task its own name"
             )
         names[name] = k
-    for name, k in names.items():  # 'a' writes a_states.png, which a task named 'a_states' writes too
+    for name, k in names.items():  # 'a' writes a_states.png; a simulate task 'a_states' writes it too
         for stem in FIGURE_STEMS:
-            if name + stem in names:
+            other = names.get(name + stem)
+            if other is not None and tasks[other].get("kind") in PLAIN_FIGURE_KINDS:
+                first, second = sorted((k, other))
                 raise ScenarioError(
-                    f"{shown}: tasks {k + 1} ('{name}') and {names[name + stem] + 1} ('{name + stem}') can write "
-                    f"the same file ({name + stem}.png): give the second another name"
+                    f"{shown}: tasks {first + 1} and {second + 1} ('{name}' and '{name + stem}') can write the same "
+                    f"file ({name + stem}.png): rename one of them"
                 )
     if "units" in data:
         from ocp.core.display import check_system
@@ -161,8 +163,10 @@ def check_scenario(data: dict) -> None:
             raise ScenarioError(f"task '{name}' ({task['kind']}): {message}") from None
 
 
-#: what the tasks' figure files add to a task's name (before .png); a task named so writes <name>.png
+#: what a trim, solve or linearize task's figure files add to its name (before .png)
 FIGURE_STEMS = ("_verification", "_states", "_constraints", "_path", "_s_plane", "_doublets")
+#: the task kinds whose figure is <name>.png, which one of those can be too
+PLAIN_FIGURE_KINDS = ("sweep", "simulate")
 
 
 def output_folder(data: dict, out_dir: str | Path | None) -> Path:
@@ -216,7 +220,7 @@ def run_scenario(
     data = load_scenario(path)
     system = check_system(units if units is not None else data.get("units"))
     if report is not None:
-        report = check_writable(report, "--report (report)")
+        report = check_writable(report, "--report")
         if _same_file(report, data["_path"]):
             raise ScenarioError(
                 f"--report '{shorten(str(report))}' is the scenario file itself; give another file for the report"
@@ -233,6 +237,14 @@ def _run_tasks(data: dict, out_dir, progress, report: Path | None = None) -> lis
 def _run_checked_tasks(data: dict, out_dir, progress, report: Path | None) -> list[TaskResult]:
     check_scenario(data)
     out = output_folder(data, out_dir)
+    if report is not None:  # a name a task's files take, in the output folder: refused before any runs
+        names = [task_name(task, k) for k, task in enumerate(data["task"])]
+        here = Path(report).name
+        if _same_file(Path(report).parent, out) and any(here.startswith((f"{n}.", f"{n}_")) for n in names):
+            raise ScenarioError(
+                f"--report '{shorten(str(report))}' takes the name of a task's files in the output folder; "
+                "give the report another name"
+            )
     try:
         if out.exists() and not out.is_dir():
             raise ScenarioError(f"output folder '{shorten(str(out))}' is a file; give a folder")

@@ -205,6 +205,7 @@ def simulate(
     if backend not in BACKENDS:
         raise InputError(f"unknown backend '{backend}'; allowed: {', '.join(BACKENDS)}")
     steps = check_time_grid(duration, dt)
+    duration = float(duration)  # a NumPy float32 or a 0-d array gives a float64 time grid
     dt = duration / steps
     times = np.linspace(0.0, duration, steps + 1)
 

@@ -290,7 +290,7 @@ def inside_range(name: str, value):
 
 
 def _checked(f, value):
-    if value is None or value in f.metadata["words"]:
+    if value is None or (isinstance(value, str) and value in f.metadata["words"]):
         return value
     number = as_real(value)
     if number is None or not math.isfinite(number):
