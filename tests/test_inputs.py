@@ -221,3 +221,17 @@ def test_inputs_the_checks_must_keep_taking():
     assert [t.weight for t in problem.objective] == [-1.0]
     trims = [{"kind": "trim", "model": "beaver", "name": n} for n in ("cruise", "cruise_path")]
     check_scenario({"task": trims, "_path": "s.toml"})
+
+
+def test_a_free_rate_limit_leaves_the_controls_rate_free():
+    """``rate_limits = { alpha = "free" }`` in a scenario (None in Python): no rate limit on it,
+    also where an earlier call set one."""
+    import ocp
+    from ocp.maneuvers.from_dict import maneuver_from_dict
+
+    phase = {"name": "climb", "duration": [50, 400], "initial": {"range": 0, "h": 100, "V": 136, "gamma": 0,
+             "mass": 19030}, "final": {"mach": 1.0, "gamma": 0}, "rate_limits": {"alpha": "free"}}  # fmt: skip
+    problem = maneuver_from_dict(ocp.load_model("f4_climb"), {"objective": "time", "phases": [phase]})
+    assert problem.phases[0].rates == {}
+    problem.phases[0].rate_limits(alpha=0.1)
+    assert problem.phases[0].rate_limits(alpha=None).rates == {}

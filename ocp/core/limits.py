@@ -69,6 +69,10 @@ def check_time_grid(
                 f"{name} must be a positive finite number of seconds, got {shorten(repr(value))}"
             )
     duration, dt = float(duration), float(dt)
+    if dt_name is not None and dt > duration:
+        raise InputError(
+            f"{dt_name} {dt:g} s is longer than {duration_name} {duration:g} s; give a step of at most the duration"
+        )
     samples = duration / dt
     if not samples <= MAX_TIME_SAMPLES:
         step = f"{dt_name} {dt:g} s" if dt_name else f"the output step {dt:g} s"

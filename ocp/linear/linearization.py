@@ -341,6 +341,10 @@ def linearize(
     outputs = list(outputs)
     oi = model.outputs.indices(outputs)
     inputs = model.control_names if inputs is None else [inputs] if isinstance(inputs, str) else list(inputs)
+    for names, what in ((inputs, "inputs"), (outputs, "outputs")):
+        repeated = next((n for k, n in enumerate(names) if n in names[:k]), None)
+        if repeated is not None:
+            raise InputError(f"linearize: {what} give {repeated} twice; give each once")
     ii = model.controls.indices(inputs)
     A, B, C, D = (np.asarray(m, dtype=float) for m in jacobian_function(model)(x, u, p))
     y = np.asarray(model.output_function(x, u, p), dtype=float).reshape(-1)

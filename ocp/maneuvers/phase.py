@@ -311,7 +311,8 @@ class Phase:
         return self
 
     def rate_limits(self, **limits) -> Phase:
-        """Control-rate bounds ``control=limit`` (symmetric) or ``control=(lower, upper)``, SI per s."""
+        """Control-rate bounds ``control=limit`` (symmetric) or ``control=(lower, upper)``, SI per s;
+        ``control=None`` ("free" in a scenario) leaves that control's rate free."""
         for n, v in limits.items():
             if n in self.model.actuated:
                 raise InputError(
@@ -319,6 +320,9 @@ class Phase:
                     f"its rate; rate limits are for controls: {', '.join(self.model.control_names)}"
                 )
             self.model.controls.index(n)
+            if v is None:
+                self.rates.pop(n, None)
+                continue
             if isinstance(v, tuple | list):
                 r = as_range(v, f"rate limit of {n}")
             else:

@@ -186,6 +186,11 @@ def output_folder(data: dict, out_dir: str | Path | None) -> Path:
             f"{shorten(data['_path'])}: output = {given!r} names no folder; give a relative folder such as "
             "'out/run' or '.', or leave it out for out/<file name>"
         )
+    if given.startswith("~"):
+        raise ScenarioError(
+            f"{shorten(data['_path'])}: output = '{shorten(given)}': '~' is not expanded in a scenario file; give a "
+            "folder below the working folder, or --out with the path"
+        )
     folder = Path(given)
     if folder.is_absolute() or ".." in folder.parts or "\x00" in given:
         raise ScenarioError(
