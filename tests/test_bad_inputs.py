@@ -302,6 +302,7 @@ CLI_CASES = [
     cli("run-name-nul", "run s.toml", 2, "cannot name output files", files={"s.toml": TRIM + 'name = "a\\u0000b"\n'}),
     cli("run-name-empty", "run s.toml", 2, "name must be a non-empty text", files={"s.toml": TRIM + 'name = ""\n'}),
     cli("run-name-number", "run s.toml", 2, "name must be a non-empty text", files={"s.toml": TRIM + "name = 5\n"}),
+    cli("run-name-wide", "run s.toml --out o", 2, "(and bytes, in UTF-8)", absent=("o",), files={"s.toml": TRIM + 'name = "' + "\U0001f600" * 100 + '"\n'}),
     cli("run-name-long", "run s.toml", 2, "at most 100 characters", files={"s.toml": TRIM + 'name = "' + "n" * 500 + '"\n'}),
     cli("run-names-twice", "run s.toml", 2, "both named 'a'", "own name", files={"s.toml": TRIM + 'name = "a"\n' + TRIM + 'name = "a"\n'}),
     # --- run: task values ----------------------------------------------------------------------------

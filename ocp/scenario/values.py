@@ -116,11 +116,17 @@ def check_task_name(name, where: str) -> str:
     if not isinstance(name, str) or not name.strip():
         raise ScenarioError(f"{where}: name must be a non-empty text, got {shorten(repr(name))}")
     bad = [c for c in name if c in "/\\" or ord(c) < 32 or ord(c) == 127]
-    if bad or name in (".", "..") or len(name) > TASK_NAME_LIMIT:
+    # the limit in bytes too: 100 characters of another script can pass a file system's 255 bytes
+    if (
+        bad
+        or name in (".", "..")
+        or len(name) > TASK_NAME_LIMIT
+        or len(name.encode("utf-8")) > TASK_NAME_LIMIT
+    ):
         raise ScenarioError(
             f"{where}: name {shorten(repr(name))} cannot name output files; use letters, digits, '_', "
             f"'-' or '.', without '/', '\\' or control characters, not '.' or '..', at most "
-            f"{TASK_NAME_LIMIT} characters"
+            f"{TASK_NAME_LIMIT} characters (and bytes, in UTF-8)"
         )
     return name
 
