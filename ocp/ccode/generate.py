@@ -72,7 +72,7 @@ from ocp.ccode.manifest import manifest_dict
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.staging import Staging, check_out_dir, write_text
 from ocp.ccode.text import macro_names, names_header
-from ocp.core.errors import InputError
+from ocp.core.errors import InputError, shorten
 from ocp.core.files import json_text
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
@@ -224,8 +224,22 @@ def codegen(
     """
     started = time.perf_counter()
     model = as_model(model)
-    if not isinstance(trim_solver, bool):
-        raise InputError(f"trim_solver must be True or False, got {trim_solver!r}")
+    for flag, value in (
+        ("trim_solver", trim_solver),
+        ("compile", compile),
+        ("example", example),
+        ("force", force),
+    ):
+        if not isinstance(value, bool):
+            raise InputError(f"{flag} must be True or False, got {shorten(repr(value))}")
+    if trim is not None and not isinstance(trim, bool) and not hasattr(trim, "state"):
+        raise InputError(
+            f"trim= needs True, None or an object with .state and .controls dicts by name (SI), got {shorten(repr(trim))}"
+        )
+    if not example and (state or controls or (trim is not None and not isinstance(trim, bool))):
+        raise InputError(
+            "state, controls and a trim point give the example's operating point: add example=True (--example)"
+        )
     if trim is True:
         trim_solver, trim = True, None
     check_time_grid(duration, dt, "duration", "dt")  # the example program's steps
