@@ -72,8 +72,8 @@ from ocp.ccode.manifest import manifest_dict
 from ocp.ccode.operating_point import operating_point
 from ocp.ccode.staging import Staging, check_out_dir, write_text
 from ocp.ccode.text import macro_names, names_header
-from ocp.core.errors import InputError, shorten
-from ocp.core.files import json_text
+from ocp.core.errors import CodegenError, InputError, shorten
+from ocp.core.files import check_path_name, json_text
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
@@ -247,9 +247,10 @@ def codegen(
     c_name = c_identifier(model.label).lower()
     if not isinstance(out_dir, str | os.PathLike):
         raise InputError(f"out_dir must be a folder path, got {type(out_dir).__name__}")
-    if not os.fspath(out_dir).strip():
-        raise InputError(f"--out (out_dir): the folder name is empty; give a folder such as '{c_name}_c'")
-    out_dir = Path(out_dir)
+    # the folder's problems are CodegenErrors, as check_out_dir's are
+    out_dir = check_path_name(
+        out_dir, "--out (out_dir)", "folder", f"give a folder such as '{c_name}_c'", CodegenError
+    )
     check_out_dir(out_dir, force)
     compiler = find_compiler() if compile else None
     macros = macro_names(model, c_name.upper())

@@ -21,6 +21,7 @@ import shutil
 from pathlib import Path
 
 from ocp.core.errors import CodegenError, shorten
+from ocp.core.files import check_path_name
 from ocp.core.interrupts import deferred
 
 try:
@@ -37,14 +38,7 @@ CARRY_LIMIT_ENTRIES = 1000
 
 def check_out_dir(out_dir: Path, force: bool) -> None:
     shown = shorten(str(out_dir))
-    if "\x00" in str(out_dir):
-        raise CodegenError(f"output folder '{shown}': a folder name holds no NUL character")
-    try:
-        os.stat(out_dir)
-    except (FileNotFoundError, NotADirectoryError):
-        pass
-    except OSError as exc:  # a name too long for the file system, a loop of links
-        raise CodegenError(f"output folder '{shown}': {exc.strerror or exc}") from None
+    check_path_name(out_dir, "output folder", "folder", error=CodegenError)
     if out_dir.exists():
         if not out_dir.is_dir():
             raise CodegenError(f"output folder '{shown}' is a file; give a folder")

@@ -8,6 +8,7 @@ from ocp.cli.common import print_json, print_text
 from ocp.cli.condition_args import add_condition_arguments, condition_from_args
 from ocp.cli.verdict import add_strict_flag, exit_status
 from ocp.core.errors import InputError, TrimError, shorten
+from ocp.core.files import check_path_name
 
 
 def add_parser(sub) -> None:
@@ -38,8 +39,7 @@ def run(args) -> int:
     model.outputs.check_names(outputs)
     check_class_and_category(args.aircraft_class, args.category)
     if args.plot is not None:
-        if not args.plot.strip():
-            raise InputError("--plot: the folder name is empty; give a folder, e.g. --plot figures")
+        check_path_name(args.plot, "--plot", "folder", "give a folder, e.g. --plot figures")
         folder = Path(args.plot)
         if folder.exists() and not folder.is_dir():
             raise InputError(f"--plot '{shorten(str(folder))}' is a file; give a folder")

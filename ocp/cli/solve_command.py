@@ -14,6 +14,7 @@ from ocp.cli.common import print_json, print_text, writable_path
 from ocp.cli.verdict import add_strict_flag, exit_status
 from ocp.core import interrupts
 from ocp.core.errors import InputError, ScenarioError, shorten
+from ocp.core.files import check_path_name
 from ocp.core.units import parse_quantity
 
 
@@ -78,8 +79,8 @@ def run(args) -> int:
         if not (0 < max_time < float("inf")):
             raise InputError(f"--max-time must be a positive duration, got '{args.max_time}'")
     csv_path = writable_path(args.csv, "--csv")
-    if args.plot is not None and not args.plot.strip():
-        raise InputError("--plot: the folder name is empty; give a folder, e.g. --plot figures")
+    if args.plot is not None:
+        check_path_name(args.plot, "--plot", "folder", "give a folder, e.g. --plot figures")
     plot_dir = Path(args.plot) if args.plot is not None else None
     if plot_dir is not None:
         try:

@@ -38,22 +38,34 @@ def _special(path: Path) -> bool:
     return not stat.S_ISREG(mode) and not stat.S_ISDIR(mode)
 
 
+def check_path_name(
+    path: str | os.PathLike, what: str, kind: str = "file", advice: str = "", error: type = InputError
+) -> Path:
+    """``path`` as a Path when it can name a ``kind`` ("file", "folder", ...): not empty or blank
+    (nor its last part), no NUL, and a name the file system takes (not too long, no loop of
+    links). ``error`` (default InputError) naming ``what`` otherwise; ``advice`` says what to
+    give instead of an empty name."""
+    text = os.fspath(path)
+    name = Path(text).name  # '' for '.', the working folder: a name in its own right
+    if not text.strip() or (name and not name.strip()):
+        raise error(f"{what}: the {kind} name is empty; {advice or f'give a {kind} name'}")
+    shown = shorten(text)
+    if "\x00" in text:
+        raise error(f"{what} '{shown}': a {kind} name holds no NUL character")
+    try:
+        os.stat(text)
+    except (FileNotFoundError, NotADirectoryError):
+        pass
+    except OSError as exc:  # a name too long for the file system, a loop of links
+        raise error(f"{what} '{shown}': {exc.strerror or exc}") from None
+    return Path(text)
+
+
 def check_writable(path: str | Path, what: str = "output") -> Path:
     """``path`` if a file can be written there (its folder exists and is writable, it is not a
     folder); nothing is created. InputError naming ``what`` otherwise."""
-    if not os.fspath(path).strip() or not Path(path).name.strip():
-        raise InputError(f"{what}: the file name is empty; give a file name")
-    path = Path(path)
+    path = check_path_name(path, what)
     shown = shorten(str(path))
-    if "\x00" in str(path):
-        raise InputError(f"{what} '{shown}': a file name holds no NUL character")
-    try:
-        os.stat(path)
-    except FileNotFoundError:
-        pass
-    except OSError as exc:  # a name too long for the file system, a loop of links
-        if not isinstance(exc, NotADirectoryError):
-            raise InputError(f"{what} '{shown}': {exc.strerror or exc}") from None
     if path.is_dir():
         raise InputError(f"{what} '{shown}' is a folder; give a file name")
     if _special(path):

@@ -28,7 +28,7 @@ from ocp.ccode.functions import build_functions, reference_functions, write_sour
 from ocp.ccode.identifiers import c_identifier
 from ocp.ccode.operating_point import operating_point
 from ocp.core.errors import CodegenError, InputError, shorten
-from ocp.core.files import atomic_path, check_writable
+from ocp.core.files import atomic_path, check_path_name, check_writable
 from ocp.core.limits import check_time_grid
 from ocp.core.model import Model
 from ocp.core.registry import as_model
@@ -193,9 +193,7 @@ def export_fmu(
 def _fmu_path(path) -> Path:
     if not isinstance(path, str | os.PathLike):
         raise InputError(f"path must be a file name ending in .fmu, got {type(path).__name__}")
-    if not os.fspath(path).strip():
-        raise InputError("--out (path): the FMU file name is empty; give a file name ending in .fmu")
-    path = Path(path)
+    path = check_path_name(path, "--out (path)", "FMU file", "give a file name ending in .fmu")
     if path.suffix.lower() != ".fmu":
         raise InputError(
             f"FMU file '{shorten(str(path))}' must end in .fmu (FMI tools open only .fmu archives)"

@@ -37,13 +37,13 @@ verdicts and figures (:mod:`ocp.report`).
 from __future__ import annotations
 
 import contextlib
-import os
 import sys
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 
 from ocp.core.errors import OcpError, ScenarioError, shorten
+from ocp.core.files import check_path_name
 from ocp.scenario.tasks import TASK_KINDS, task_check, task_runner
 from ocp.scenario.values import TaskResult, check_task_name, shared_models, variable_units
 
@@ -173,11 +173,8 @@ def output_folder(data: dict, out_dir: str | Path | None) -> Path:
     """``out_dir``, else the file's ``output`` (relative, below the working folder), else
     out/<file name>."""
     if out_dir is not None:
-        if not os.fspath(out_dir).strip():
-            raise ScenarioError(
-                "--out (out_dir): the folder name is empty; give a folder such as 'out/run' or '.'"
-            )
-        return Path(out_dir)
+        return check_path_name(out_dir, "--out (out_dir)", "folder", "give a folder such as 'out/run' or '.'",
+                               ScenarioError)  # fmt: skip
     given = data.get("output")
     if given is None:
         return Path("out") / Path(data["_path"]).stem
