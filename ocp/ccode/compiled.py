@@ -145,7 +145,7 @@ def check_library(
     U = _perturb(model.controls, u0, n, rng)
     P = _perturb(model.parameters, p_values, n, rng, fraction=0.01)
     DT = rng.uniform(1e-3, 0.05, size=(1, n))
-    importer = load_library(library, f"the functions of {model.name}")
+    importer = load_library(library, f"the functions of {model.label}")
     errors = {}
     for role in roles:
         f = functions[role]

@@ -56,7 +56,7 @@ def check_compiled_trim(
     from ocp.core.errors import CodegenError, TrimError
     from ocp.steady.solver import trim
 
-    compiled = ca.external(f"{c_name}_trim", load_library(library, f"the trim solver of {model.name}"))
+    compiled = ca.external(f"{c_name}_trim", load_library(library, f"the trim solver of {model.label}"))
     parameters = model.parameters.to_dict(p_values)
     worst, trimmed, refused = 0.0, 0, 0
     scale = np.concatenate([model.states.nominal, model.controls.nominal])

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ocp.core.errors import InputError, OcpError, shorten
 from ocp.core.files import check_writable, json_text
-from ocp.core.units import parse_quantity
+from ocp.core.units import parse_quantity, quantity_text
 from ocp.core.variables import Schema
 
 
@@ -24,7 +24,8 @@ def parse_assignments(items: list[str] | None, schema: Schema, flag: str) -> dic
         unit = schema[name].unit  # raises UnknownNameError listing the allowed names
         if name in out:
             raise InputError(
-                f"{flag} gives {name} twice ({name}={shorten(text)} after {out[name]:g}); give it once"
+                f"{flag} gives {name} twice ({name}={shorten(text)} after {quantity_text(out[name], unit)}); "
+                "give it once"
             )
         out[name] = parse_quantity(text, unit, what=f"{flag} {name}")
     return out

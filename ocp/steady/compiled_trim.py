@@ -265,7 +265,7 @@ def _check(library: Path, pairs, model: Model) -> None:
     guesses = {}
     from ocp.ccode.compiled import load_library
 
-    importer = load_library(library, f"the trim solver of {model.name}")
+    importer = load_library(library, f"the trim solver of {model.label}")
     for compiled_like, reference in pairs:
         compiled = ca.external(compiled_like.name(), importer)
         for _ in range(12):
@@ -339,11 +339,11 @@ def _build(model: Model, path: Path) -> None:
             cg.generate(work + os.sep)
             obj = Path(work) / f"{unit}.o"
             command = [*compiler, level, "-fPIC", "-c", "-o", str(obj), str(Path(work) / f"{unit}.c")]
-            run_compiler(command, Path(work), obj, f"the trim solver of {model.name}")
+            run_compiler(command, Path(work), obj, f"the trim solver of {model.label}")
             objects.append(str(obj))
         built = Path(work) / "trim.so"
         command = [*compiler, "-shared", "-o", str(built), *objects, "-lm"]
-        run_compiler(command, Path(work), built, f"the trim solver of {model.name}")
+        run_compiler(command, Path(work), built, f"the trim solver of {model.label}")
         _check(built, pairs, model)
         staged = path.with_name(f".{path.name}.{os.getpid()}.{threading.get_ident()}")
         try:
